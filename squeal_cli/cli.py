@@ -206,5 +206,9 @@ from squeal_cli.cli_sweep import sweep, warmup  # noqa: E402
 main.add_command(sweep)
 main.add_command(warmup)
 
+from squeal_cli.cli_report import report  # noqa: E402
+
+main.add_command(report)
+
 if __name__ == "__main__":  # pragma: no cover
     main()

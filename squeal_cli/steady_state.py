@@ -202,6 +202,7 @@ class SteadyStateUse:
     contact_points_active: int = 1
     notes: tuple[str, ...] = ()
     from_table: tuple[str, ...] = field(default=())  # dotted keys filled from the table
+    angle_of_attack_deg: float | None = None   # ψ of the entry (v_max ≈ ψ V0, paper Sec. 5)
 
 
 def resolve_steady_state(loaded: LoadedCase, raw_given: dict,
@@ -283,7 +284,8 @@ def resolve_steady_state(loaded: LoadedCase, raw_given: dict,
     resolved = case.model_copy(update={"contact": new_contact})
     use = SteadyStateUse(entry=entry.label, table_mu0=table_mu0, mu0_substituted=table_mu0 != mu0,
                          contact_points_active=n_active, notes=tuple(notes),
-                         from_table=tuple(filled))
+                         from_table=tuple(filled),
+                         angle_of_attack_deg=entry.points["I"].angle_of_attack_deg)
     _require_complete(loaded, resolved, n_active)
     return resolved, use
 

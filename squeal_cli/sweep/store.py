@@ -189,3 +189,43 @@ def _write_traces(f: h5py.File, path: Path, rows: list[dict]) -> None:
             for field, units in TRACE_FIELDS.items():
                 ds = g.create_dataset(field, data=data[field], compression="gzip")
                 ds.attrs["units"] = units
+
+
+def read_tables(path: str | Path) -> tuple[dict, dict, dict, list[str]]:
+    """Read a results file back: ({group: {column: array}}, {"group/column": units},
+    root attributes, ids of the points with stored traces). Strings come back as str;
+    datasets that are not table columns (dimension scales, other lengths) are left out."""
+    path = Path(path)
+    tables, units = {}, {}
+    with h5py.File(path, "r") as f:
+        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+        for group in ("points", "cea", "td"):
+            if group not in f:
+                continue
+            columns = {}
+            for name, ds in f[group].items():
+                if not isinstance(ds, h5py.Dataset) or ds.ndim != 1 \
+                        or ds.attrs.get("CLASS") == b"DIMENSION_SCALE":
+                    continue
+                data = ds[()]
+                if data.dtype.kind in "OS":
+                    data = np.array([v.decode() if isinstance(v, bytes) else str(v) for v in data],
+                                    dtype=object)
+                columns[name] = data
+                units[f"{group}/{name}"] = ds.attrs.get("units", "")
+            lengths = {len(v) for v in columns.values()}
+            if len(lengths) > 1:        # keep the columns of the table's own length
+                n = len(columns.get("point_id", next(iter(columns.values()))))
+                columns = {k: v for k, v in columns.items() if len(v) == n}
+            tables[group] = columns
+        trace_ids = list(f["traces"].keys()) if "traces" in f else []
+    return tables, units, attrs, trace_ids
+
+
+def read_trace(path: str | Path, point_id: str) -> dict[str, np.ndarray] | None:
+    """The stored traces of one point (``/traces/<point_id>``: time, axial, radial,
+    wheel_velocity, rail_velocity, ... in SI), or None when none is stored."""
+    with h5py.File(Path(path), "r") as f:
+        if "traces" not in f or point_id not in f["traces"]:
+            return None
+        return {name: ds[()] for name, ds in f["traces"][point_id].items()}

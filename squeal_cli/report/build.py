@@ -1,0 +1,245 @@
+"""``squeal report``: a results file -> figures, CSV tables and one page.
+
+The page has, in order: what was run; a summary (status counts, squeal frequencies, CEA
+against the time domain); the squeal-frequency maps (Fig. 10); the eigenvalue loci; the
+limit-cycle levels (Fig. 20); the Monte-Carlo probabilities (random sweeps only); the
+figures of single points (Fig. 9: those asked for, else the loudest few); the table of all
+points; failed points with their reasons.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from squeal_cli.report import levels, loci, maps, montecarlo, points as point_figs
+from squeal_cli.report.data import AGREEMENT, Results, load_results
+from squeal_cli.report.page import Section, write_html, write_markdown
+
+MAX_TABLE_ROWS = 300
+
+
+@dataclass
+class ReportOptions:
+    point_refs: list[str] = field(default_factory=list)
+    loudest: int = 3                  # points shown when none is asked for
+    resimulate: bool = True           # simulate a point again when no trace is stored
+    fmt: str = "html"
+    csv: bool = False
+    map_x: str | None = None
+    map_y: str | None = None
+    map_panels: str | None = None
+    bands_hz: list[float] | None = None
+
+
+@dataclass
+class Report:
+    page: Path
+    figures: list[Path]
+    csv: list[Path]
+    problems: list[str]
+    results: Results
+
+
+def build_report(results_path: str | Path, out_dir: str | Path, options: ReportOptions) -> Report:
+    """Write the report of a results file into ``out_dir`` (see the module docstring).
+    Raises ValueError (bad option) or point_figs.PointError (unknown point)."""
+    results = load_results(results_path)
+    if results.points.empty:
+        raise ValueError(f"{results_path}: the results file holds no point yet")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    ids = point_figs.resolve_ids(results, options.point_refs) if options.point_refs \
+        else point_figs.loudest(results, options.loudest)
+    sections = [_run_section(results), _summary_section(results, out)]
+    problems: list[str] = []
+    figures = [p for s in sections for p, _ in s.figures]
+    for make in (_maps_section, _loci_section, _levels_section, _montecarlo_section):
+        section = make(results, out, options)
+        if section is not None:
+            sections.append(section)
+            figures += [p for p, _ in section.figures]
+    shown, missing = point_figs.point_figures(results, out, ids, options.resimulate)
+    problems += missing
+    if shown or missing:
+        sections.append(Section(
+            "Single points (Fig. 9 style)",
+            ["Wheel (solid) and rail (dashed) velocity at the tread contact, axial and radial, "
+             "normalised by the rolling speed V0, with the last 5 ms zoomed, and the spectrograms "
+             "of the wheel velocity in dB re 1e-6 m/s."] + [f"Not shown: {m}" for m in missing],
+            figures=[(f.path, f"{f.title.replace(chr(10), ': ')} ({f.source})") for f in shown]))
+        figures += [f.path for f in shown]
+    sections.append(_points_section(results))
+    failed = results.points[results.points["status"] == "failed"]
+    if not failed.empty:
+        sections.append(Section("Failed points", [f"{len(failed)} point(s) failed; rerun them "
+                                                  f"with squeal sweep --rerun-failed."],
+                                tables=[("", failed[["index", "point_id", "reason"]])]))
+    csv = _write_csv(results, out) if options.csv else []
+    title = f"squeal report: {results.name}"
+    writer = write_markdown if options.fmt == "md" else write_html
+    page = writer(out / ("report.md" if options.fmt == "md" else "index.html"), title, sections)
+    return Report(page, figures, csv, problems, results)
+
+
+def _run_section(results: Results) -> Section:
+    a = results.attrs
+    case = results.case
+    paragraphs = [case.get("description", ""),
+                  f"Results file {results.path}, case file {a.get('case_file', '?')}: "
+                  f"{a.get('points_stored', len(results.points))} of "
+                  f"{a.get('points_planned', len(results.points))} planned points stored "
+                  f"({results.mode} sweep over {', '.join(results.axes) or 'no axis'}).",
+                  "Software: " + ", ".join(f"{k[8:]} {v}" for k, v in sorted(a.items())
+                                           if k.startswith("version_"))]
+    return Section("What was run", [p for p in paragraphs if p])
+
+
+def _summary_section(results: Results, out: Path) -> Section:
+    pts = results.points
+    status = pts["status"].value_counts()
+    counts = pd.DataFrame({"status": status.index, "points": status.to_numpy()})
+    squeal = pts[pts["squeals"].astype(bool)]
+    clusters = _frequency_clusters(squeal)
+    agreement = levels.agreement_counts(results)
+    agree = pd.DataFrame({"CEA against time domain": agreement.index,
+                          "points": agreement.to_numpy(),
+                          "meaning": [AGREEMENT[k] for k in agreement.index]})
+    n_ran = int((pts["status"] != "failed").sum())
+    paragraphs = [f"{len(squeal)} of {n_ran} points that ran squeal "
+                  f"({'limit cycle in the time domain' if 'td_status' in pts else 'CEA: an unstable eigenvalue'})."]
+    if "mu0_substituted" in pts and pts["mu0_substituted"].astype(bool).any():
+        n = int(pts["mu0_substituted"].astype(bool).sum())
+        paragraphs.append(f"{n} point(s) use the steady state of another μ0 (missing_mu0: nearest); "
+                          f"see the column table_mu0.")
+    fig = levels.summary_figure(results, out / "summary.png")
+    return Section("Summary", paragraphs,
+                   tables=[("Points by status", counts),
+                           ("Squeal frequencies (points within 3 % grouped)", clusters),
+                           ("CEA and time domain per point", agree)],
+                   figures=[(fig, "Squeal frequencies (left) and the agreement of CEA with the "
+                                  "time domain (right)")])
+
+
+def _frequency_clusters(squeal: pd.DataFrame) -> pd.DataFrame:
+    """Squeal frequencies grouped where they lie within 3 % of each other."""
+    freq = np.sort(squeal["squeal_freq_hz"].dropna().to_numpy(float))
+    groups: list[list[float]] = []
+    for f in freq:
+        if groups and f <= groups[-1][0] * 1.03:
+            groups[-1].append(f)
+        else:
+            groups.append([f])
+    rows = []
+    for g in groups:
+        sel = squeal[squeal["squeal_freq_hz"].between(g[0], g[-1])]
+        labels = sel["cea_label"].dropna().astype(str)
+        span = f"{g[0]:.0f}" if round(g[0]) == round(g[-1]) else f"{g[0]:.0f}-{g[-1]:.0f}"
+        rows.append({"frequency [Hz]": span, "points": len(g),
+                     "least stable wheel mode (CEA)": labels.mode().iloc[0] if len(labels) else "–"})
+    return pd.DataFrame(rows, columns=["frequency [Hz]", "points", "least stable wheel mode (CEA)"])
+
+
+def _maps_section(results: Results, out: Path, options: ReportOptions) -> Section | None:
+    paths = maps.frequency_maps(results, out, options.map_x, options.map_y, options.map_panels)
+    if not paths:
+        return None
+    return Section("Squeal-frequency maps (Fig. 10 style)",
+                   ["Filled circles: the point squeals, coloured and labelled by its squeal "
+                    "frequency (limit cycle; the CEA frequency where no time domain ran). Open "
+                    "squares: stable. Open circles: CEA finds an unstable eigenvalue but the "
+                    "vibration decays in the time domain. * : the limit cycle was still growing "
+                    "at the end of the run."],
+                   figures=[(p, f"Squeal frequency map {k + 1}") for k, p in enumerate(paths)])
+
+
+def _loci_section(results: Results, out: Path, options: ReportOptions) -> Section | None:
+    path = loci.eigenvalue_loci(results, out / "loci.png")
+    if path is None:
+        return None
+    return Section("Eigenvalue loci (CEA)",
+                   ["Real part of the least stable eigenvalues against each swept parameter, "
+                    "coloured by the wheel mode that dominates them; a positive real part means "
+                    "the point can squeal at that frequency. Right: the same eigenvalues over "
+                    "frequency."], figures=[(path, "Eigenvalue loci")])
+
+
+def _levels_section(results: Results, out: Path, options: ReportOptions) -> Section | None:
+    bars = levels.level_bars(results, out / "levels_bars.png")
+    scatter = levels.level_scatter(results, out / "levels.png")
+    figs = [(p, c) for p, c in ((bars, "Limit-cycle levels per squealing point (Fig. 20 style)"),
+                                (scatter, "Limit-cycle levels against the swept parameters"))
+            if p is not None]
+    if not figs:
+        return None
+    sel = levels.squealing(results)
+    text = [f"Axial and radial wheel vibration of the {len(sel)} squealing points, RMS over the "
+            f"last quarter of the run, in dB re 1e-6 m/s."]
+    if "angle_of_attack_deg" in sel and sel["angle_of_attack_deg"].notna().any():
+        ref = levels.psi_v0_db(sel, levels.point_speeds(sel))
+        diff = sel["td_axial_db"] - ref
+        text.append(f"The paper's rough estimate v_max ≈ ψ V0 (ψ: angle of attack) as the RMS of a "
+                    f"sine is {ref.median():.1f} dB; the axial levels lie {diff.min():+.1f} to "
+                    f"{diff.max():+.1f} dB from it (median {diff.median():+.1f} dB).")
+    return Section("Limit-cycle levels", text, figures=figs)
+
+
+def _montecarlo_section(results: Results, out: Path, options: ReportOptions) -> Section | None:
+    if results.mode != "random":
+        return None
+    ran = montecarlo.ran(results)
+    total = montecarlo.probability(int(ran["squeals"].astype(bool).sum()), len(ran))
+    bands = montecarlo.band_probabilities(results, options.bands_hz or
+                                          montecarlo.default_bands(results))
+    band_table = pd.DataFrame([{"band": b, "squeal points": p.k, "of": p.n,
+                                "probability [95 % interval]": p.text().split(" (")[0]}
+                               for b, p in bands])
+    found = montecarlo.sensitivities(results)
+    sens_table = pd.DataFrame([{"input": s.axis, "AUC": f"{s.auc:.2f}",
+                                "p-value": f"{s.p_value:.2g}"} for s in found])
+    fig = montecarlo.sensitivity_figure(results, out / "montecarlo.png", found)
+    return Section(
+        "Monte Carlo: probability of squeal",
+        [f"Probability of squeal {total.text()}, {montecarlo.CONFIDENCE:.0%} Wilson interval, over "
+         f"the {total.n} draws that ran.",
+         "AUC: the probability that a squealing draw has a larger value of the input than a stable "
+         "one (0.5: no influence; near 1 or 0: squeal mostly above or below some value); p-value "
+         "of the Mann-Whitney test that it is 0.5."],
+        tables=[("By frequency band", band_table), ("Sensitivity, most influential first",
+                                                    sens_table)],
+        figures=[(fig, "Probability of squeal per bin of each input")] if fig else [])
+
+
+def points_table(results: Results) -> pd.DataFrame:
+    """One row per point: the sweep axes, status, CEA and time-domain figures."""
+    pts = results.points
+    columns = {"index": "index", "point_id": "point id", **{a: a for a in results.axes},
+               "contact_points": "contacts", "status": "status", "cea_freq_hz": "CEA f [Hz]",
+               "cea_real_per_s": "CEA Re λ [1/s]", "cea_label": "CEA mode",
+               "td_freq_hz": "TD f [Hz]", "td_axial_db": "axial [dB]",
+               "td_radial_db": "radial [dB]", "agreement": "CEA vs TD"}
+    table = pts[[c for c in columns if c in pts]].rename(columns=columns)
+    return table.assign(**{"point id": table["point id"].str[:8]})
+
+
+def _points_section(results: Results) -> Section:
+    table = points_table(results)
+    note = [] if len(table) <= MAX_TABLE_ROWS else [
+        f"The first {MAX_TABLE_ROWS} of {len(table)} points; squeal report --csv writes them all."]
+    return Section("All points", note, tables=[("", table.head(MAX_TABLE_ROWS))])
+
+
+def _write_csv(results: Results, out: Path) -> list[Path]:
+    """points.csv (the joined per-point table), cea.csv, td.csv."""
+    paths = []
+    for name, frame in (("points", results.points), ("cea", results.cea), ("td", results.td)):
+        if frame.empty:
+            continue
+        path = out / f"{name}.csv"
+        frame.to_csv(path, index=False)
+        paths.append(path)
+    return paths
+

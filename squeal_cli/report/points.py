@@ -1,0 +1,149 @@
+"""Per-point figures: the time history with a zoom window and the spectrograms of the
+wheel's axial and radial velocity (the paper's Figs. 9, 11-13), from the traces stored in
+the results file or, when none is stored, by simulating the point again from its case
+file."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+
+from squeal_cli.report.data import Results
+
+
+class PointError(ValueError):
+    """A requested point cannot be shown (unknown id, no trace and no case file)."""
+
+
+@dataclass(frozen=True)
+class PointFigure:
+    point_id: str
+    path: Path
+    source: str            # "stored trace" or "re-simulated"
+    title: str
+
+
+def loudest(results: Results, n: int) -> list[str]:
+    """Ids of the ``n`` squealing points with the highest limit-cycle level (the larger of
+    axial and radial dB), loudest first."""
+    points = results.points
+    if n <= 0 or "td_axial_db" not in points:
+        return []
+    squeal = points[points["td_status"].eq("squeal")].copy()
+    squeal["level"] = np.fmax(squeal["td_axial_db"], squeal["td_radial_db"])
+    return list(squeal.sort_values("level", ascending=False)["point_id"][:n])
+
+
+def resolve_ids(results: Results, refs: list[str]) -> list[str]:
+    """Point ids from references (an index in the plan or a prefix of at least 4 hex
+    digits of the id); PointError for one that matches no point or several."""
+    ids = list(results.points["point_id"])
+    index = dict(zip(results.points["index"], ids)) if "index" in results.points else {}
+    out = []
+    for ref in refs:
+        if ref.isdigit() and len(ref) < 4 and int(ref) in index:
+            out.append(index[int(ref)])
+            continue
+        matches = [pid for pid in ids if pid.startswith(ref.lower())]
+        if len(matches) != 1 or len(ref) < 4:
+            what = "matches several points" if len(matches) > 1 else "matches no point"
+            raise PointError(f"--point {ref}: {what} of the {len(ids)} in {results.path} "
+                             f"(give an index or at least 4 hex digits of its id)")
+        out.append(matches[0])
+    return out
+
+
+def point_title(results: Results, point_id: str) -> str:
+    """'case, point 16: μ0 = 0.45, gauge = 1445 mm, ... -> squeal 535 Hz, axial 98 dB'."""
+    from squeal_cli.report.data import axis_value
+    row = results.points.set_index("point_id").loc[point_id]
+    params = ", ".join(axis_value(a, row[a]) for a in results.axes)
+    verdict = row["status"]
+    if row.get("td_status") == "squeal":
+        verdict += (f" at {row['td_freq_hz']:.0f} Hz, axial {row['td_axial_db']:.0f} dB, "
+                    f"radial {row['td_radial_db']:.0f} dB re 1e-6 m/s")
+    return f"{results.name}, point {row.get('index', '?')} ({point_id[:8]}): {params}\n{verdict}"
+
+
+def point_figures(results: Results, out_dir: Path, ids: list[str],
+                  resimulate: bool = True) -> tuple[list[PointFigure], list[str]]:
+    """Write the Fig. 9-style figure of each point; returns the figures and, for the points
+    that could not be shown, one message each."""
+    from squeal_cli.report.timehistory import plot_time_history
+    from squeal_cli.sweep.store import read_trace
+    figures, problems = [], []
+    rows = results.points.set_index("point_id")
+    for pid in ids:
+        stored = read_trace(results.path, pid)
+        source = "stored trace"
+        if stored is not None:
+            trace = SimpleNamespace(**stored)
+        elif resimulate:
+            try:
+                trace = simulate_again(results, pid)
+            except PointError as exc:
+                problems.append(str(exc))
+                continue
+            source = "re-simulated"
+        else:
+            problems.append(f"point {pid[:8]}: no stored trace (re-simulation is off)")
+            continue
+        row = rows.loc[pid]
+        V0 = _speed(results, row)
+        title = point_title(results, pid)
+        path = out_dir / f"point_{pid[:8]}.png"
+        plot_time_history(path, trace, V0, f"{title} ({source})")
+        figures.append(PointFigure(pid, path, source, title))
+    return figures, problems
+
+
+def _speed(results: Results, row) -> float:
+    """V0 [m/s] of a point: from its stored levels (rms / (rms/V0)), else the case."""
+    rms, ratio = row.get("td_axial_rms_m_s"), row.get("td_axial_over_V0")
+    if rms is not None and ratio and np.isfinite(ratio) and ratio > 0:
+        return float(rms / ratio)
+    speed = row.get("vehicle.speed_kmh")
+    if speed is None or not np.isfinite(speed):
+        speed = (results.case.get("vehicle") or {}).get("speed_kmh", 10.0)
+    return float(speed) / 3.6
+
+
+def simulate_again(results: Results, point_id: str):
+    """The trace of a point simulated again from the case file the sweep ran (which must
+    still exist, unchanged, and give the same point id)."""
+    from squeal_cli.analysis.model import build_point_model
+    from squeal_cli.analysis.timedomain import simulate
+    from squeal_cli.config import load_case
+    from squeal_cli.errors import CaseError
+    from squeal_cli.plan import build_plan
+    case_file = results.attrs.get("case_file", "")
+    short = point_id[:8]
+    if not case_file or not Path(case_file).is_file():
+        raise PointError(f"point {short}: no stored trace, and the case file '{case_file}' "
+                         f"is gone, so it cannot be simulated again")
+    if Path(case_file).read_text(encoding="utf-8") != results.attrs.get("case_text"):
+        raise PointError(f"point {short}: no stored trace, and {case_file} has changed since "
+                         f"the sweep, so it cannot be simulated again")
+    sets = {**_stored_sets(results), "analysis.time_domain.enabled": (True, "true")}
+    try:                    # (enabling the time domain does not change a point's id)
+        plan = build_plan(load_case(case_file, sets))
+    except CaseError as exc:
+        raise PointError(f"point {short}: {case_file} no longer loads: {exc}") from None
+    match = [p for p in plan.points if p.point_id == point_id]
+    if not match:
+        raise PointError(f"point {short}: not in the plan of {case_file} any more")
+    point = match[0]
+    model = build_point_model(plan.loaded, point.case)
+    return simulate(model, point.case)
+
+
+def _stored_sets(results: Results) -> dict:
+    """The --set overrides the sweep ran with, as load_case takes them."""
+    import json
+
+    from squeal_cli.cli import _parse_sets
+    raw = results.attrs.get("set_overrides")
+    return _parse_sets(tuple(json.loads(raw))) if raw else {}
