@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 DEFAULT_CASE ?= configs/cases/paper_case_a.yaml
 DEMO_SWEEP ?= configs/smoke.yaml
 
-.PHONY: demo test clean
+.PHONY: demo test paper clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -23,9 +23,30 @@ demo: $(VENV)/.installed
 	$(BIN)/squeal plan $(DEFAULT_CASE)
 	$(BIN)/squeal cea $(DEFAULT_CASE) --point 16
 	$(BIN)/squeal sweep $(DEMO_SWEEP) -o results/demo.h5
+	$(BIN)/squeal report results/demo.h5 -o results/demo_report
 
 test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest
+
+# The paper's study (Section 4, Table 1 cases a, b, c) on the default wheel and track, the
+# same cases with constant friction, and the wheel-damping sensitivity sweep; results in
+# study/paper/results (not committed), reports and findings in study/paper (committed).
+PAPER := study/paper
+PAPER_SWEEP = $(BIN)/squeal sweep --quiet
+paper: $(VENV)/.installed
+	mkdir -p $(PAPER)/results
+	for c in a b c; do \
+	  $(PAPER_SWEEP) configs/cases/paper_case_$$c.yaml -o $(PAPER)/results/case_$$c.h5 || exit 1; \
+	  $(BIN)/squeal report $(PAPER)/results/case_$$c.h5 -o $(PAPER)/case_$$c --csv || exit 1; \
+	done
+	for c in a b; do \
+	  $(PAPER_SWEEP) configs/cases/paper_case_$$c.yaml --set friction.law=constant \
+	    -o $(PAPER)/results/case_$${c}_constant.h5 || exit 1; \
+	  $(BIN)/squeal report $(PAPER)/results/case_$${c}_constant.h5 -o $(PAPER)/case_$${c}_constant \
+	    --loudest 1 || exit 1; \
+	done
+	$(BIN)/python scripts/paper_findings.py $(PAPER)/results > $(PAPER)/findings.md
+	@echo "findings: $(PAPER)/findings.md; reports: $(PAPER)/case_*/index.html"
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache

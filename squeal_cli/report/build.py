@@ -63,11 +63,14 @@ def build_report(results_path: str | Path, out_dir: str | Path, options: ReportO
             sections.append(section)
             figures += [p for p, _ in section.figures]
     shown, missing = point_figs.point_figures(results, out, ids, options.resimulate)
+    chosen = ("the points asked for" if options.point_refs else
+              f"the {len(ids)} loudest squealing point(s) (choose others with --point)")
     problems += missing
     if shown or missing:
         sections.append(Section(
             "Single points (Fig. 9 style)",
-            ["Wheel (solid) and rail (dashed) velocity at the tread contact, axial and radial, "
+            [f"Shown: {chosen}. "
+             "Wheel (solid) and rail (dashed) velocity at the tread contact, axial and radial, "
              "normalised by the rolling speed V0, with the last 5 ms zoomed, and the spectrograms "
              "of the wheel velocity in dB re 1e-6 m/s."] + [f"Not shown: {m}" for m in missing],
             figures=[(f.path, f"{f.title.replace(chr(10), ': ')} ({f.source})") for f in shown]))
@@ -221,7 +224,12 @@ def points_table(results: Results) -> pd.DataFrame:
                "cea_real_per_s": "CEA Re λ [1/s]", "cea_label": "CEA mode",
                "td_freq_hz": "TD f [Hz]", "td_axial_db": "axial [dB]",
                "td_radial_db": "radial [dB]", "agreement": "CEA vs TD"}
-    table = pts[[c for c in columns if c in pts]].rename(columns=columns)
+    table = pts[[c for c in columns if c in pts]].copy()
+    if "td_status" in pts:          # a stable point's residual has no squeal frequency or level
+        quiet = ~pts["td_status"].eq("squeal")
+        for column in ("td_freq_hz", "td_axial_db", "td_radial_db"):
+            table.loc[quiet, column] = np.nan
+    table = table.rename(columns=columns)
     return table.assign(**{"point id": table["point id"].str[:8]})
 
 
