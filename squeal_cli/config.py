@@ -61,6 +61,9 @@ class Wheel(_Section):
     side: Literal["inner", "outer"]
     modes_file: str | None = Field(None, description="modal data (.h5, .csv or .unv)")
     geometry_file: str | None = Field(None, description="wheel cross-section for the FE generator")
+    damping_ratio: float | None = Field(
+        None, ge=0, lt=1, description="modal damping ratio of every wheel mode, replacing the "
+                                      "modal data's (a sensitivity study on the least known input)")
 
     @model_validator(mode="after")
     def _one_source(self):
@@ -292,6 +295,9 @@ PHYSICS_SECTIONS = ("vehicle", "track", "wheel", "rail", "contact", "friction", 
 # they do not change a point's identity.
 NOT_IN_IDENTITY = (("analysis", "cea"), ("analysis", "time_domain", "enabled"),
                    ("analysis", "time_domain", "decimation"), ("track", "curve_radius_m"))
+# Keys added after the first release: left unset, they are not part of a point's identity,
+# so the ids of existing studies do not change (and their sweeps still resume).
+ADDED_OPTIONAL_KEYS = (("wheel", "damping_ratio"),)
 # Input data files named by a case: key path -> what the file is.
 DATA_FILE_KEYS = {
     ("wheel", "modes_file"): "wheel modal-data file",
@@ -599,6 +605,10 @@ def si_parameters(case: Case, loaded: LoadedCase) -> dict:
     for key in NOT_IN_IDENTITY:
         parent = get_dotted(dumped, key[:-1])
         if isinstance(parent, dict):
+            parent.pop(key[-1], None)
+    for key in ADDED_OPTIONAL_KEYS:
+        parent = get_dotted(dumped, key[:-1])
+        if isinstance(parent, dict) and parent.get(key[-1]) is None:
             parent.pop(key[-1], None)
     params = {section: _si_tree(dumped[section]) for section in PHYSICS_SECTIONS}
     for key in DATA_FILE_KEYS:

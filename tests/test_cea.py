@@ -284,3 +284,21 @@ def test_finite_difference_coefficients_match_exact_polach_derivatives(creepage)
     np.testing.assert_allclose(lin.alpha, exact("F3"), rtol=1e-4, atol=1e-9)
     np.testing.assert_allclose(lin.beta[:, 0] * model.V0, exact("xi"), rtol=1e-4, atol=1e-6)
     np.testing.assert_allclose(lin.beta[:, 1] * model.V0, exact("eta"), rtol=1e-4, atol=1e-6)
+
+
+def test_wheel_damping_ratio_shifts_a_wheel_mode_by_minus_delta_zeta_omega(case_a_point):
+    """wheel.damping_ratio replaces every mode's damping: for the axial 2ND mode, whose
+    eigenvalue stays close to the wheel mode's, Re λ moves by -Δζ ω (single-mode closed
+    form); the setting changes the point id, and leaving it unset does not."""
+    plan, point = case_a_point
+    base = complex_eigenvalue_analysis(build_point_model(plan.loaded, point.case), "fastsim")
+    damped_plan = build_plan(load_case(CASES / "paper_case_a.yaml",
+                                       {"wheel.damping_ratio": (0.01, "0.01")}))
+    damped_point = next(p for p in damped_plan.points if p.overrides == point.overrides)
+    assert damped_point.point_id != point.point_id
+    damped = complex_eigenvalue_analysis(build_point_model(damped_plan.loaded, damped_point.case),
+                                         "fastsim")
+    before = next(e for e in base.eigenvalues if e.label == "axial 2ND")
+    after = next(e for e in damped.eigenvalues if e.label == "axial 2ND")
+    expected = -(0.01 - 0.002) * 2 * np.pi * before.freq_hz
+    assert after.growth_rate - before.growth_rate == pytest.approx(expected, rel=0.1)

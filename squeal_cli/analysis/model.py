@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -137,6 +137,9 @@ def build_point_model(loaded: LoadedCase, case: Case) -> PointModel:
     filled, e.g. by squeal_cli.steady_state.resolve_steady_state)."""
     side = wheel_on_vehicle_side(case)
     wheel = wheel_modes(loaded, case).for_side(side)
+    if case.wheel.damping_ratio is not None:
+        wheel = replace(wheel, damping_ratio=np.full(len(wheel.freq_hz),
+                                                 case.wheel.damping_ratio))
     E = case.contact.elastic.young_modulus_GPa * 1e9
     nu = case.contact.elastic.poisson_ratio
     contacts = []
