@@ -171,8 +171,9 @@ def bench_cea():
 
 def bench_td():
     """Simulated seconds per wall-clock second of the time-domain kernel, per model,
-    creep-force law and integrator (compiled beforehand), and the speed-up over a plain
-    SciPy solve_ivp implementation of the same equations (Polach, RK45), in this run."""
+    creep-force law and integrator (compiled beforehand; median of 3 runs of 0.1 s), and
+    the speed-up over a plain SciPy solve_ivp implementation of the same equations
+    (Polach, RK45; median of 3 runs of 5 ms), in this run."""
     from scipy.integrate import solve_ivp
 
     import squeal_cli.analysis.timedomain as td
@@ -181,10 +182,12 @@ def bench_td():
     from squeal_cli.plan import build_plan
     from tests.reference.timedomain_numpy import polach_rhs
     root = Path(__file__).resolve().parent.parent / "configs" / "cases"
-    print("time domain: simulated s per wall s (one core, 0.1 s simulated, dt 5e-6 s, "
-          "FASTSIM 25x25)")
-    print(f"{'model':<22}{'law':<20}{'rk4':>8}{'exact-modal':>13}")
+    repeats, span = 3, 0.1
+    print("time domain: simulated s per wall s, median of 3 (one core, 0.1 s simulated, "
+          "dt 5e-6 s, FASTSIM 25x25); in brackets us per step")
+    print(f"{'model':<22}{'law':<20}{'rk4':>16}{'exact-modal':>18}")
     captured = {}
+    kernel_rates = {}
     for name, file, pick in (("one contact (a)", "paper_case_a.yaml", 16),
                              ("two contacts (b)", "paper_case_b.yaml", 100)):
         for law in ("polach", "fastsim", "fastsim-transient"):
@@ -202,11 +205,16 @@ def bench_td():
                         captured[_name] = args
                         return _orig(*args)
                     td.kernel.integrate = spy
-                trace = td.simulate(model, p.case, duration=0.1)
-                td.kernel.integrate = original
-                rates.append(0.1 / trace.wall_s)
-            print(f"{name:<22}{law:<20}{rates[0]:>8.2f}{rates[1]:>13.2f}")
-    print("SciPy solve_ivp (RK45, rtol 1e-6) on the same equations, Polach:")
+                walls = []
+                for _ in range(repeats):
+                    walls.append(td.simulate(model, p.case, duration=span).wall_s)
+                    td.kernel.integrate = original
+                wall = statistics.median(walls)
+                rates.append((span / wall, wall / (span / p.case.analysis.time_domain.dt_s) * 1e6))
+                kernel_rates[(name, law, integrator)] = span / wall
+            print(f"{name:<22}{law:<20}" + "".join(f"{r:>9.2f} ({us:4.1f})" for r, us in rates))
+    print("SciPy solve_ivp (RK45, rtol 1e-6) on the same equations, Polach "
+          "(tests/reference/timedomain_numpy.polach_rhs):")
     for name, args in captured.items():
         omega, zeta, Crel, _, _, contact, law, friction = args[:8]
         perturb = args[16]
@@ -216,18 +224,19 @@ def bench_td():
         def f(t, y):
             dq, ddq = rhs(t, y[:n], y[n:])
             return np.concatenate([dq, ddq])
-        span = 0.005
-        start = time.perf_counter()
-        solve_ivp(f, (0.0, span), np.zeros(2 * n), method="RK45", rtol=1e-6, atol=1e-12,
-                  max_step=5e-5)
-        scipy_rate = span / (time.perf_counter() - start)
-        plan = build_plan(load_case(root / ("paper_case_a.yaml" if "(a)" in name else "paper_case_b.yaml"),
-                                    {"creep_force.law": ("polach", "polach")}))
-        p = plan.points[16 if "(a)" in name else 100]
-        model = build_point_model(plan.loaded, p.case)
-        kernel_rate = 0.1 / td.simulate(model, p.case, duration=0.1).wall_s
-        print(f"  {name:<20} scipy {scipy_rate:.4f} sim-s/s, kernel RK4 {kernel_rate:.2f}: "
-              f"{kernel_rate / scipy_rate:.0f} times faster")
+        scipy_span = 0.005
+        walls = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            sol = solve_ivp(f, (0.0, scipy_span), np.zeros(2 * n), method="RK45", rtol=1e-6,
+                            atol=1e-12, max_step=5e-5)
+            walls.append(time.perf_counter() - start)
+        scipy_rate = scipy_span / statistics.median(walls)
+        rk4 = kernel_rates[(name, "polach", "rk4")]
+        exact = kernel_rates[(name, "polach", "exact-modal")]
+        print(f"  {name:<20} scipy {scipy_rate:.4f} sim-s/s ({sol.nfev} right-hand sides, "
+              f"{len(sol.t) - 1} steps); kernel RK4 {rk4:.2f}: {rk4 / scipy_rate:.0f} times faster; "
+              f"exact-modal {exact:.2f}: {exact / scipy_rate:.0f} times")
 
 
 def bench_sweep():

@@ -231,3 +231,43 @@ def test_rk4_step_warning():
     p, model = point("paper_case_b.yaml", 100)
     assert "beyond its stability limit" in rk4_step_warning(model, 5e-6)
     assert rk4_step_warning(model, 1e-7) is None
+
+
+def test_transient_kernel_matches_the_numpy_twin_through_loss_of_contact():
+    """The kernel works only on the lattice positions touching each strip: a patch that
+    shrinks faster than it rolls, collapses (loss of contact) and regrows must still
+    leave no traction outside it, as the twin (which visits every position) says."""
+    from squeal_cli.contact.friction import FrictionLaw
+    from squeal_cli.contact.hertz import shear_modulus
+    from squeal_cli.contact.tangential import ContactPatch, FastsimGrid, TransientFastsim
+    from tests.reference.contact_numpy import TransientFastsimNumpy
+    G, V0 = shear_modulus(210e9, 0.28), 10 / 3.6
+    ref = ContactPatch(4.1e-3, 3.2e-3, 25.9e3, G, 0.28)
+    c = ref.coefficients
+    contact = TransientFastsim(FastsimGrid(12, 16), FrictionLaw("falling-local", 0.45, 0.4, 0.6),
+                               V0, ref.a)
+    twin = TransientFastsimNumpy(12, contact.traction.shape[1], contact.spacing)
+    lost = 0
+    for step in range(600):
+        if step < 300:                         # the patch shrinks to 0.37 a and regrows
+            load = ref.F3 * (0.525 + 0.475 * math.cos(step / 3))   # |da/dt| up to ~4 V0
+        else:                                  # and collapses: loss of contact
+            load = ref.F3 * max(0.0, 1.0 + 1.3 * math.sin(step / 7))
+        lost += load == 0.0
+        s = (load / ref.F3) ** (1 / 3)
+        patch = ContactPatch(ref.a * max(s, 1e-3), ref.b * max(s, 1e-3), max(load, 1e-9), G, 0.28)
+        eta = 0.003 + 0.01 * math.sin(step / 5)
+        if load > 0.0:
+            got = contact.step(patch, 2e-4, eta, 0.5, 2e-5)
+            want = twin.step(patch.a, patch.b, load, G, c.C11, c.C22, c.C23, 2e-4, eta, 0.5, 2,
+                             0.45, 0.4, 0.6, V0, 2e-5)
+            assert (got.F1, got.F2, got.M3) == pytest.approx(want, rel=1e-9, abs=1e-6)
+        else:                                  # no contact: the memory is cleared
+            from squeal_cli.kernels.fastsim import fastsim_transient_forces
+            fastsim_transient_forces(0.0, 0.0, 0.0, G, c.C11, c.C22, c.C23, 0.0, 0.0, 0.0, 2, 0.45,
+                                     0.4, 0.6, V0, contact.grid.yn, False, contact.spacing, 2e-5,
+                                     contact.traction, contact.slip, contact.memory)
+            twin = TransientFastsimNumpy(12, contact.traction.shape[1], contact.spacing)
+            twin.shift, twin.previous_integral = contact.memory[0], contact.memory[2]
+            assert not contact.traction.any() and not contact.slip.any()
+    assert lost > 20

@@ -242,17 +242,38 @@ def fastsim_transient_forces(a, b, F3, G, C11, C22, C23, xi, eta, phi, friction_
         y = b * yn[j]
         x0 = a * math.sqrt(1.0 - yn[j] * yn[j])
         gx = gx0 - g3 * y
+        # the lattice positions i (x = x_top - i spacing) touching the strip: first and last,
+        # found from an estimate with the exact tests below; the rest is zeroed
+        first = min(max(int((x_top - half - x0) / spacing), 0), n)
+        while first > 0 and not x_top - (first - 1) * spacing - half >= x0:
+            first -= 1
+        while first < n and x_top - first * spacing - half >= x0:
+            first += 1
+        last = min(max(int((x_top + half + x0) / spacing), first - 1), n - 1)
+        while last + 1 < n and not x_top - (last + 1) * spacing + half <= -x0:
+            last += 1
+        while last >= first and x_top - last * spacing + half <= -x0:
+            last -= 1
+        touching = last + 1 - first
+        for k in range(n - touching):                  # the others carry no traction
+            slot = head + (k if k < first else k + touching)
+            if slot >= n:
+                slot -= n
+            traction[j, slot, 0] = 0.0
+            traction[j, slot, 1] = 0.0
+            slip[j, slot] = 0.0
         sx = 0.0
         sy = 0.0
         sm = 0.0
-        for i in range(n):
+        slot = head + first
+        if slot >= n:
+            slot -= n
+        for i in range(first, last + 1):
             x = x_top - i * spacing
-            slot = (head + i) % n
-            if x + half <= -x0 or x - half >= x0:      # not touching the strip
-                traction[j, slot, 0] = 0.0
-                traction[j, slot, 1] = 0.0
-                slip[j, slot] = 0.0
-                continue
+            here = slot
+            slot += 1
+            if slot == n:
+                slot = 0
             if x >= x0:                                # centre not yet in contact
                 continue
             lo = max(x - half, -x0)
@@ -268,17 +289,16 @@ def fastsim_transient_forces(a, b, F3, G, C11, C22, C23, xi, eta, phi, friction_
             inside = 1.0
             if x + travel > x0:
                 inside = (x0 - x) / travel
-            px = traction[j, slot, 0] - inside * gx
-            py = traction[j, slot, 1] - inside * (gy0 + g3 * (x + 0.5 * travel * inside))
+            px = traction[j, here, 0] - inside * gx
+            py = traction[j, here, 1] - inside * (gy0 + g3 * (x + 0.5 * travel * inside))
             mu = mu_patch
             if local:
-                mu = falling_mu(mu0, A_ff, B_ff, slip[j, slot])
+                mu = falling_mu(mu0, A_ff, B_ff, slip[j, here])
             bound = mu * p_scale * shape
             px, py, excess = _onto_bound(px, py, bound)
-            s = L_eff * excess / dt
-            traction[j, slot, 0] = px
-            traction[j, slot, 1] = py
-            slip[j, slot] = s
+            traction[j, here, 0] = px
+            traction[j, here, 1] = py
+            slip[j, here] = L_eff * excess / dt if excess > 0.0 else 0.0
             sx += px * weight
             sy += py * weight
             sm += (x_eff * py - y * px) * weight

@@ -16,6 +16,14 @@ dynamic force f = F - f0 (Eq. 20) with f0 the law's own steady value.
 Laws: 0 steady FASTSIM, 1 Polach, both evaluated at every RK stage (or once per step when
 ``per_step``); 2 transient FASTSIM, evaluated once per step at its start, held over the
 step, its memory advancing once per step.
+
+Speed: the steps are written out in the two integrators. Numba increments and
+decrements the reference count of every array argument when a function is entered and
+left (an atomic operation, about 7 ns on this class of machine), and its pruning pass
+removes these pairs only in the simplest functions: array-taking helpers called per
+stage took half the time of a Polach step. Helpers in the loops take scalars (Polach)
+or are called only where their cost does not matter (FASTSIM, once per decimated row).
+``contact_forces`` is the same contact law as a function, for the driver and the tests.
 """
 
 from __future__ import annotations
@@ -38,67 +46,106 @@ DIVERGED_RUNAWAY = 2
 LOST_CONTACT = 3
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_forces(q, qd, Crel, contact, law, friction, grid, work, out_f, out_aux):
     """Dynamic contact forces f (3 n_c) in the contact frames for state (q, q').
 
     contact: (n_c, 12) rows [0 delta0, 1 C_H, 2 F30, 3 xi0, 4 eta0, 5 phi0, 6 a0, 7 b0,
     8 f10, 9 f20, 10 G, 11 V0]; law: (n_c, 4) rows [code, C11, C22, C23].
     friction: [kind, mu0, A, B]; grid: FASTSIM arrays packed by the driver; out_aux (n_c, 6):
-    F3, xi, eta, delta, F1, F2 (total forces).
+    F3, xi, eta, delta, F1, F2 (total forces). Transient-FASTSIM points get F1 = F2 = 0
+    (their forces come from the patch memory, see ``_evaluate``).
     """
-    nc = contact.shape[0]
-    n = q.shape[0]
+    patch_scale = _patch_scales(contact)
+    for i in range(contact.shape[0]):
+        F3, xi, eta, delta, a, b, F1, F2 = _point(i, q, qd, Crel, contact, law, friction,
+                                                  patch_scale)
+        if F3 > 0.0 and int(law[i, 0]) == STEADY_FASTSIM:
+            F1, F2 = _steady_fastsim(i, a, b, F3, xi, eta, contact, law, friction, grid, work)
+        _store(i, F3, xi, eta, delta, F1, F2, contact, out_f, out_aux)
+
+
+@njit(cache=True, error_model="numpy")
+def _patch_scales(contact):
+    """(C_H / F30)^(1/3) per contact point: the semi-axes scale as (F3 / F30)^(1/3) =
+    (C_H / F30)^(1/3) sqrt(delta) (Hertz), without a power per evaluation."""
+    out = np.empty(contact.shape[0])
+    for i in range(contact.shape[0]):
+        out[i] = (contact[i, 1] / contact[i, 2]) ** (1.0 / 3.0)
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _point(i, q, qd, Crel, contact, law, friction, patch_scale):
+    """Kinematics, Hertz and, for Polach's law, the creep forces at contact point i:
+    (F3, xi, eta, delta, a, b, F1, F2) with F1 = F2 = 0 for the FASTSIM laws (a leaf but
+    for the scalar Polach kernel: no reference counting)."""
+    r = 3 * i
+    u3 = 0.0
+    v1 = 0.0
+    v2 = 0.0
+    for m in range(q.shape[0]):            # only the rows needed: no temporaries
+        u3 += Crel[r + 2, m] * q[m]
+        v1 += Crel[r, m] * qd[m]
+        v2 += Crel[r + 1, m] * qd[m]
+    V0 = contact[i, 11]
+    xi = contact[i, 3] + v1 / V0
+    eta = contact[i, 4] + v2 / V0
+    delta = contact[i, 0] - u3
+    F3 = 0.0
+    scale = 0.0
+    if delta > 0.0:
+        root = math.sqrt(delta)
+        F3 = contact[i, 1] * (delta * root)          # C_H delta^1.5
+        scale = patch_scale[i] * root                # (F3 / F30)^(1/3)
+    a = contact[i, 6] * scale
+    b = contact[i, 7] * scale
+    F1 = 0.0
+    F2 = 0.0
+    if F3 > 0.0 and int(law[i, 0]) == POLACH:
+        F1, F2 = polach_forces(a, b, F3, contact[i, 10], law[i, 1], law[i, 2], law[i, 3], xi,
+                               eta, contact[i, 5], int(friction[0]), friction[1], friction[2],
+                               friction[3], V0, 1.0, 1.0)
+    return F3, xi, eta, delta, a, b, F1, F2
+
+
+@njit(cache=True, error_model="numpy")
+def _steady_fastsim(i, a, b, F3, xi, eta, contact, law, friction, grid, work):
+    """Steady FASTSIM forces (F1, F2) at contact point i."""
     yn, x0n, xn, wn, shape, integral = grid
-    for i in range(nc):
-        u3 = 0.0
-        v1 = 0.0
-        v2 = 0.0
-        for m in range(n):                 # only the rows needed: no temporaries
-            u3 += Crel[3 * i + 2, m] * q[m]
-            v1 += Crel[3 * i, m] * qd[m]
-            v2 += Crel[3 * i + 1, m] * qd[m]
-        delta0, C_H, F30 = contact[i, 0], contact[i, 1], contact[i, 2]
-        xi = contact[i, 3] + v1 / contact[i, 11]
-        eta = contact[i, 4] + v2 / contact[i, 11]
-        phi = contact[i, 5]
-        delta = delta0 - u3
-        F3 = C_H * delta ** 1.5 if delta > 0.0 else 0.0
-        scale = (F3 / F30) ** (1.0 / 3.0) if F3 > 0.0 else 0.0
-        a, b = contact[i, 6] * scale, contact[i, 7] * scale
-        code = int(law[i, 0])
-        F1 = 0.0
-        F2 = 0.0
-        if F3 > 0.0 and code != TRANSIENT_FASTSIM:     # transient: filled by _forces_at
-            if code == POLACH:
-                F1, F2 = polach_forces(a, b, F3, contact[i, 10], law[i, 1], law[i, 2], law[i, 3],
-                                       xi, eta, phi, int(friction[0]), friction[1], friction[2],
-                                       friction[3], contact[i, 11], 1.0, 1.0)
-            else:
-                F1, F2, M3 = fastsim_forces(a, b, F3, contact[i, 10], law[i, 1], law[i, 2],
-                                            law[i, 3], xi, eta, phi, int(friction[0]), friction[1],
-                                            friction[2], friction[3], contact[i, 11], yn, x0n, xn,
-                                            wn, shape, integral, 4, work)
-        out_f[3 * i] = F1 - contact[i, 8]
-        out_f[3 * i + 1] = F2 - contact[i, 9]
-        out_f[3 * i + 2] = F3 - F30
-        out_aux[i, 0] = F3
-        out_aux[i, 1] = xi
-        out_aux[i, 2] = eta
-        out_aux[i, 3] = delta
-        out_aux[i, 4] = F1
-        out_aux[i, 5] = F2
+    F1, F2, M3 = fastsim_forces(a, b, F3, contact[i, 10], law[i, 1], law[i, 2], law[i, 3], xi,
+                                eta, contact[i, 5], int(friction[0]), friction[1], friction[2],
+                                friction[3], contact[i, 11], yn, x0n, xn, wn, shape, integral, 4,
+                                work)
+    return F1, F2
 
 
-@njit(cache=True)
-def _acceleration(q, qd, omega, zeta, Crel, f, g, out):
-    """Modal accelerations; g is a work array for the generalised forces Crel^T f."""
-    _generalised(Crel, f, g)
-    for m in range(q.shape[0]):
-        out[m] = -2.0 * zeta[m] * omega[m] * qd[m] - omega[m] * omega[m] * q[m] + g[m]
+@njit(cache=True, error_model="numpy")
+def _transient_fastsim(i, a, b, F3, xi, eta, contact, law, friction, grid, transient_spec,
+                       traction, slip, memory, dt):
+    """Advance the transient-FASTSIM memory of contact point i by dt; forces (F1, F2)."""
+    F1, F2, M3 = fastsim_transient_forces(
+        a, b, F3, contact[i, 10], law[i, 1], law[i, 2], law[i, 3], xi, eta, contact[i, 5],
+        int(friction[0]), friction[1], friction[2], friction[3], contact[i, 11], grid[0],
+        transient_spec[i, 1] > 0.5, transient_spec[i, 0], dt, traction[i], slip[i], memory[i])
+    return F1, F2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _store(i, F3, xi, eta, delta, F1, F2, contact, out_f, out_aux):
+    """The dynamic forces f = F - f0 (Eq. 20) and the auxiliary row of contact point i."""
+    out_f[3 * i] = F1 - contact[i, 8]
+    out_f[3 * i + 1] = F2 - contact[i, 9]
+    out_f[3 * i + 2] = F3 - contact[i, 2]
+    out_aux[i, 0] = F3
+    out_aux[i, 1] = xi
+    out_aux[i, 2] = eta
+    out_aux[i, 3] = delta
+    out_aux[i, 4] = F1
+    out_aux[i, 5] = F2
+
+
+@njit(cache=True, error_model="numpy")
 def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, transient_spec,
               traction, slip, memory, dt, n_steps, decimation, perturb, per_step,
               runaway, traces):
@@ -110,137 +157,186 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
     traces (n_out, 1 + 6 n_c + 6 n_c): time, wheel v (x y z per contact), rail v (same),
     then per contact F3, xi, eta, delta, F1, F2; runaway: |velocity| [m/s] of the wheel at
     contact I at which the run is declared diverged.
+
+    The step is written out in this one function (see the module notes on reference
+    counting); ``contact_forces`` is the same contact law as a function.
     """
     n = omega.shape[0]
     nc = contact.shape[0]
     q = np.zeros(n)
     qd = np.zeros(n)
-    k1q = np.zeros(n)
-    k1v = np.zeros(n)
-    k2q = np.zeros(n)
-    k2v = np.zeros(n)
-    k3q = np.zeros(n)
-    k3v = np.zeros(n)
-    k4q = np.zeros(n)
-    k4v = np.zeros(n)
-    tq = np.zeros(n)
-    tv = np.zeros(n)
+    X = np.zeros((2, n))                   # stage state: coordinates, velocities
+    kq = np.zeros((4, n))                  # stage slopes
+    kv = np.zeros((4, n))
     g = np.zeros(n)
+    damping = np.empty(n)
+    stiffness = np.empty(n)
+    for m in range(n):                     # the same products as -2 zeta w q' - w^2 q
+        damping[m] = -2.0 * zeta[m] * omega[m]
+        stiffness[m] = omega[m] * omega[m]
     f = np.zeros(3 * nc)
     aux = np.zeros((nc, 6))
-    ny = grid[0].shape[0]
-    nx = grid[2].shape[0]
-    work = np.zeros((ny, nx, 3))
-    fe = np.zeros(3 * nc)
-    held = False
+    codes, patch_scale, work, any_transient = _setup(contact, law, grid)
+    p_row, p_start, p_length = 3 * int(perturb[0]) + int(perturb[1]), perturb[3], perturb[4]
+    vw = np.zeros(3 * nc)
+    vr = np.zeros(3 * nc)
+    hold = per_step or any_transient
     out = 0
     no_contact = 0
-    any_transient = False
-    for i in range(nc):
-        if int(law[i, 0]) == TRANSIENT_FASTSIM:
-            any_transient = True
     for step in range(n_steps):
         t = step * dt
-        if per_step or any_transient:
-            _forces_at(q, qd, Crel, contact, law, friction, grid, work, transient_spec,
-                       traction, slip, memory, dt, f, aux, True)
-            held = True
         for stage in range(4):
             if stage == 0:
-                for m in range(n):
-                    tq[m] = q[m]
-                    tv[m] = qd[m]
                 ts = t
-            elif stage == 1 or stage == 2:
-                h = 0.5 * dt
-                kq = k1q if stage == 1 else k2q
-                kv = k1v if stage == 1 else k2v
                 for m in range(n):
-                    tq[m] = q[m] + h * kq[m]
-                    tv[m] = qd[m] + h * kv[m]
-                ts = t + h
+                    X[0, m] = q[m]
+                    X[1, m] = qd[m]
             else:
+                h = 0.5 * dt if stage < 3 else dt
+                ts = t + h
                 for m in range(n):
-                    tq[m] = q[m] + dt * k3q[m]
-                    tv[m] = qd[m] + dt * k3v[m]
-                ts = t + dt
-            if not held:
-                _forces_at(tq, tv, Crel, contact, law, friction, grid, work, transient_spec,
-                           traction, slip, memory, dt, f, aux, False)
-            _perturbation(perturb, ts, f, fe)
-            kq = k1q if stage == 0 else (k2q if stage == 1 else (k3q if stage == 2 else k4q))
-            kv = k1v if stage == 0 else (k2v if stage == 1 else (k3v if stage == 2 else k4v))
+                    X[0, m] = q[m] + h * kq[stage - 1, m]
+                    X[1, m] = qd[m] + h * kv[stage - 1, m]
+            # contact forces at every stage, or once per step at its start, held over it
+            if stage == 0 or not hold:
+                for i in range(nc):
+                    r = 3 * i
+                    u3 = 0.0
+                    v1 = 0.0
+                    v2 = 0.0
+                    for m in range(n):
+                        u3 += Crel[r + 2, m] * X[0, m]
+                        v1 += Crel[r, m] * X[1, m]
+                        v2 += Crel[r + 1, m] * X[1, m]
+                    V0 = contact[i, 11]
+                    xi = contact[i, 3] + v1 / V0
+                    eta = contact[i, 4] + v2 / V0
+                    delta = contact[i, 0] - u3
+                    F3 = 0.0
+                    scale = 0.0
+                    if delta > 0.0:
+                        root = math.sqrt(delta)
+                        F3 = contact[i, 1] * (delta * root)      # C_H delta^1.5
+                        scale = patch_scale[i] * root            # (F3 / F30)^(1/3)
+                    a = contact[i, 6] * scale
+                    b = contact[i, 7] * scale
+                    F1 = 0.0
+                    F2 = 0.0
+                    if codes[i] == POLACH and F3 > 0.0:
+                        F1, F2 = polach_forces(a, b, F3, contact[i, 10], law[i, 1], law[i, 2],
+                                               law[i, 3], xi, eta, contact[i, 5],
+                                               int(friction[0]), friction[1], friction[2],
+                                               friction[3], V0, 1.0, 1.0)
+                    elif codes[i] == STEADY_FASTSIM and F3 > 0.0:
+                        F1, F2 = _steady_fastsim(i, a, b, F3, xi, eta, contact, law, friction,
+                                                 grid, work)
+                    elif codes[i] == TRANSIENT_FASTSIM and hold:
+                        F1, F2 = _transient_fastsim(i, a, b, F3, xi, eta, contact, law, friction,
+                                                    grid, transient_spec, traction, slip, memory,
+                                                    dt)
+                    f[r] = F1 - contact[i, 8]
+                    f[r + 1] = F2 - contact[i, 9]
+                    f[r + 2] = F3 - contact[i, 2]
+                    aux[i, 0] = F3
+                    aux[i, 1] = xi
+                    aux[i, 2] = eta
+                    aux[i, 3] = delta
+                    aux[i, 4] = F1
+                    aux[i, 5] = F2
+            # generalised forces Crel^T (f + perturbation), rows outer (same sums per mode)
             for m in range(n):
-                kq[m] = tv[m]
-            _acceleration(tq, tv, omega, zeta, Crel, fe, g, kv)
+                g[m] = 0.0
+            for r in range(3 * nc):
+                fr = f[r]
+                if r == p_row and p_length > 0.0 and p_start <= ts <= p_start + p_length:
+                    fr += _perturbation_level(perturb, ts)
+                for m in range(n):
+                    g[m] += Crel[r, m] * fr
+            for m in range(n):
+                kq[stage, m] = X[1, m]
+                kv[stage, m] = damping[m] * X[1, m] - stiffness[m] * X[0, m] + g[m]
         for m in range(n):
-            q[m] += dt / 6.0 * (k1q[m] + 2.0 * k2q[m] + 2.0 * k3q[m] + k4q[m])
-            qd[m] += dt / 6.0 * (k1v[m] + 2.0 * k2v[m] + 2.0 * k3v[m] + k4v[m])
-        held = False
-        status, out, no_contact = _bookkeeping(step, dt, qd, aux, Cw_out, Cr_out, decimation,
-                                               runaway, traces, out, no_contact)
-        if status != STABLE_RUN:
-            return status, step + 1
+            q[m] += dt / 6.0 * (kq[0, m] + 2.0 * kq[1, m] + 2.0 * kq[2, m] + kq[3, m])
+            qd[m] += dt / 6.0 * (kv[0, m] + 2.0 * kv[1, m] + 2.0 * kv[2, m] + kv[3, m])
+        if step % decimation == 0:
+            status, out = _record(step, dt, qd, aux, Cw_out, Cr_out, runaway, traces, out, vw, vr)
+            if status != STABLE_RUN:
+                return status, step + 1
+        no_contact = _contact_lost(aux, no_contact)
+        if no_contact * dt > 0.05:
+            return LOST_CONTACT, step + 1
     return STABLE_RUN, n_steps
 
 
-@njit(cache=True)
-def _generalised(Crel, f, out):
-    """out = Crel^T f without a temporary."""
-    for m in range(out.shape[0]):
-        g = 0.0
-        for r in range(f.shape[0]):
-            g += Crel[r, m] * f[r]
-        out[m] = g
-
-
-@njit(cache=True)
-def _bookkeeping(step, dt, qd, aux, Cw_out, Cr_out, decimation, runaway, traces, out, no_contact):
-    """Record the decimated traces and check for divergence after a step.
-    Returns (status, next trace row, steps without any contact)."""
-    nc = aux.shape[0]
-    if step % decimation == 0:
-        vw = Cw_out @ qd
-        speed = 0.0
-        for c in range(3):
-            if math.isnan(vw[c]):
-                return DIVERGED_NAN, out, no_contact
-            speed = max(speed, abs(vw[c]))
-        if speed > runaway:
-            return DIVERGED_RUNAWAY, out, no_contact
-        if out < traces.shape[0]:
-            vr = Cr_out @ qd
-            traces[out, 0] = (step + 1) * dt
-            for c in range(3 * nc):
-                traces[out, 1 + c] = vw[c]
-                traces[out, 1 + 3 * nc + c] = vr[c]
-            for i in range(nc):
-                for c in range(6):
-                    traces[out, 1 + 6 * nc + 6 * i + c] = aux[i, c]
-            out += 1
-    lost = True
+@njit(cache=True, error_model="numpy")
+def _setup(contact, law, grid):
+    """Per-run constants: law codes, patch scales, FASTSIM work array, any transient law."""
+    nc = contact.shape[0]
+    codes = np.empty(nc, dtype=np.int64)
+    any_transient = False
     for i in range(nc):
+        codes[i] = int(law[i, 0])
+        if codes[i] == TRANSIENT_FASTSIM:
+            any_transient = True
+    work = np.zeros((grid[0].shape[0], grid[2].shape[0], 3))
+    return codes, _patch_scales(contact), work, any_transient
+
+
+@njit(cache=True, error_model="numpy")
+def _perturbation_level(perturb, t):
+    """The perturbation force at time t inside its window [N]."""
+    level = perturb[2]
+    if perturb[5] == 0.0:
+        level *= math.sin(math.pi * (t - perturb[3]) / perturb[4])
+    return level
+
+
+@njit(cache=True, error_model="numpy")
+def _record(step, dt, qd, aux, Cw_out, Cr_out, runaway, traces, out, vw, vr):
+    """Record a decimated trace row after a step and check for NaN or a runaway wheel;
+    vw, vr: work arrays (3 n_c). Returns (status, next trace row)."""
+    nc = aux.shape[0]
+    _velocities(Cw_out, qd, vw)
+    speed = 0.0
+    for c in range(3):
+        if math.isnan(vw[c]):
+            return DIVERGED_NAN, out
+        speed = max(speed, abs(vw[c]))
+    if speed > runaway:
+        return DIVERGED_RUNAWAY, out
+    if out < traces.shape[0]:
+        _velocities(Cr_out, qd, vr)
+        traces[out, 0] = (step + 1) * dt
+        for c in range(3 * nc):
+            traces[out, 1 + c] = vw[c]
+            traces[out, 1 + 3 * nc + c] = vr[c]
+        for i in range(nc):
+            for c in range(6):
+                traces[out, 1 + 6 * nc + 6 * i + c] = aux[i, c]
+        out += 1
+    return STABLE_RUN, out
+
+
+@njit(cache=True, error_model="numpy")
+def _contact_lost(aux, no_contact):
+    """Steps in a row without contact at any point, after this one."""
+    for i in range(aux.shape[0]):
         if aux[i, 0] > 0.0:
-            lost = False
-    no_contact = no_contact + 1 if lost else 0
-    if no_contact * dt > 0.05:
-        return LOST_CONTACT, out, no_contact
-    return STABLE_RUN, out, no_contact
+            return 0
+    return no_contact + 1
 
 
-@njit(cache=True)
-def _perturbation(perturb, t, f, out):
-    """f plus the perturbation force at time t."""
-    for c in range(f.shape[0]):
-        out[c] = f[c]
-    if perturb[4] > 0.0 and perturb[3] <= t <= perturb[3] + perturb[4]:
-        level = perturb[2]
-        if perturb[5] == 0.0:
-            level *= math.sin(math.pi * (t - perturb[3]) / perturb[4])
-        out[3 * int(perturb[0]) + int(perturb[1])] += level
+@njit(cache=True, error_model="numpy")
+def _velocities(C, qd, out):
+    """out = C q' without a temporary."""
+    for r in range(C.shape[0]):
+        v = 0.0
+        for m in range(qd.shape[0]):
+            v += C[r, m] * qd[m]
+        out[r] = v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate_exact_modal(Phi, G0, G1, Crel, Cw_out, Cr_out, contact, law, friction, grid,
                           transient_spec, traction, slip, memory, dt, n_steps, decimation,
                           perturb, runaway, traces):
@@ -250,76 +346,94 @@ def integrate_exact_modal(Phi, G0, G1, Crel, Cw_out, Cr_out, contact, law, frict
     Phi (n, 2, 2), G0, G1 (n, 2) from ``modal_discretisation``."""
     n = Phi.shape[0]
     nc = contact.shape[0]
-    q = np.zeros(n)
-    qd = np.zeros(n)
-    pq = np.zeros(n)
-    pv = np.zeros(n)
-    f = np.zeros(3 * nc)
-    fe = np.zeros(3 * nc)
-    f_next = np.zeros(3 * nc)
+    X = np.zeros((4, n))                   # q, q' at the step's start; predicted at its end
+    f = np.zeros((2, 3 * nc))              # contact forces at the start and the end
+    g = np.zeros((2, n))                   # their generalised forces (with the perturbation)
     aux = np.zeros((nc, 6))
-    aux_next = np.zeros((nc, 6))
-    g = np.zeros(n)
-    g_next = np.zeros(n)
-    ny = grid[0].shape[0]
-    nx = grid[2].shape[0]
-    work = np.zeros((ny, nx, 3))
-    any_transient = False
-    for i in range(nc):
-        if int(law[i, 0]) == TRANSIENT_FASTSIM:
-            any_transient = True
+    codes, patch_scale, work, any_transient = _setup(contact, law, grid)
+    p_row, p_start, p_length = 3 * int(perturb[0]) + int(perturb[1]), perturb[3], perturb[4]
+    vw = np.zeros(3 * nc)
+    vr = np.zeros(3 * nc)
+    qd = np.zeros(n)
     out = 0
     no_contact = 0
     for step in range(n_steps):
         t = step * dt
-        _forces_at(q, qd, Crel, contact, law, friction, grid, work, transient_spec, traction, slip,
-                   memory, dt, f, aux, True)
-        _perturbation(perturb, t, f, fe)
-        _generalised(Crel, fe, g)
-        for m in range(n):
-            pq[m] = Phi[m, 0, 0] * q[m] + Phi[m, 0, 1] * qd[m] + G0[m, 0] * g[m]
-            pv[m] = Phi[m, 1, 0] * q[m] + Phi[m, 1, 1] * qd[m] + G0[m, 1] * g[m]
-        if any_transient:
-            for c in range(3 * nc):
-                f_next[c] = f[c]
-        else:
-            contact_forces(pq, pv, Crel, contact, law, friction, grid, work, f_next, aux_next)
-        _perturbation(perturb, t + dt, f_next, fe)
-        _generalised(Crel, fe, g_next)
-        for m in range(n):
-            dg = g_next[m] - g[m]
-            pq[m] += G1[m, 0] * dg
-            pv[m] += G1[m, 1] * dg
-            q[m] = pq[m]
-            qd[m] = pv[m]
-        status, out, no_contact = _bookkeeping(step, dt, qd, aux, Cw_out, Cr_out, decimation,
-                                               runaway, traces, out, no_contact)
-        if status != STABLE_RUN:
-            return status, step + 1
+        for phase in range(2):             # 0: at (q, q'), memory advanced; 1: predicted
+            s = 2 * phase
+            tp = t + dt if phase == 1 else t
+            if phase == 1 and any_transient:       # transient: held over the step
+                for c in range(3 * nc):
+                    f[1, c] = f[0, c]
+            else:
+                for i in range(nc):
+                    r = 3 * i
+                    u3 = 0.0
+                    v1 = 0.0
+                    v2 = 0.0
+                    for m in range(n):
+                        u3 += Crel[r + 2, m] * X[s, m]
+                        v1 += Crel[r, m] * X[s + 1, m]
+                        v2 += Crel[r + 1, m] * X[s + 1, m]
+                    V0 = contact[i, 11]
+                    xi = contact[i, 3] + v1 / V0
+                    eta = contact[i, 4] + v2 / V0
+                    delta = contact[i, 0] - u3
+                    F3 = 0.0
+                    scale = 0.0
+                    if delta > 0.0:
+                        root = math.sqrt(delta)
+                        F3 = contact[i, 1] * (delta * root)      # C_H delta^1.5
+                        scale = patch_scale[i] * root            # (F3 / F30)^(1/3)
+                    a = contact[i, 6] * scale
+                    b = contact[i, 7] * scale
+                    F1 = 0.0
+                    F2 = 0.0
+                    if codes[i] == POLACH and F3 > 0.0:
+                        F1, F2 = polach_forces(a, b, F3, contact[i, 10], law[i, 1], law[i, 2],
+                                               law[i, 3], xi, eta, contact[i, 5],
+                                               int(friction[0]), friction[1], friction[2],
+                                               friction[3], V0, 1.0, 1.0)
+                    elif codes[i] == STEADY_FASTSIM and F3 > 0.0:
+                        F1, F2 = _steady_fastsim(i, a, b, F3, xi, eta, contact, law, friction,
+                                                 grid, work)
+                    elif codes[i] == TRANSIENT_FASTSIM:          # phase 0 only
+                        F1, F2 = _transient_fastsim(i, a, b, F3, xi, eta, contact, law, friction,
+                                                    grid, transient_spec, traction, slip, memory,
+                                                    dt)
+                    f[phase, r] = F1 - contact[i, 8]
+                    f[phase, r + 1] = F2 - contact[i, 9]
+                    f[phase, r + 2] = F3 - contact[i, 2]
+                    if phase == 0:
+                        aux[i, 0] = F3
+                        aux[i, 1] = xi
+                        aux[i, 2] = eta
+                        aux[i, 3] = delta
+                        aux[i, 4] = F1
+                        aux[i, 5] = F2
+            for m in range(n):
+                g[phase, m] = 0.0
+            for r in range(3 * nc):
+                fr = f[phase, r]
+                if r == p_row and p_length > 0.0 and p_start <= tp <= p_start + p_length:
+                    fr += _perturbation_level(perturb, tp)
+                for m in range(n):
+                    g[phase, m] += Crel[r, m] * fr
+            if phase == 0:                 # predictor: the forces held over the step
+                for m in range(n):
+                    X[2, m] = Phi[m, 0, 0] * X[0, m] + Phi[m, 0, 1] * X[1, m] + G0[m, 0] * g[0, m]
+                    X[3, m] = Phi[m, 1, 0] * X[0, m] + Phi[m, 1, 1] * X[1, m] + G0[m, 1] * g[0, m]
+        for m in range(n):                 # corrector: the forces linear over the step
+            dg = g[1, m] - g[0, m]
+            X[0, m] = X[2, m] + G1[m, 0] * dg
+            X[1, m] = X[3, m] + G1[m, 1] * dg
+        if step % decimation == 0:
+            for m in range(n):
+                qd[m] = X[1, m]
+            status, out = _record(step, dt, qd, aux, Cw_out, Cr_out, runaway, traces, out, vw, vr)
+            if status != STABLE_RUN:
+                return status, step + 1
+        no_contact = _contact_lost(aux, no_contact)
+        if no_contact * dt > 0.05:
+            return LOST_CONTACT, step + 1
     return STABLE_RUN, n_steps
-
-
-@njit(cache=True)
-def _forces_at(q, qd, Crel, contact, law, friction, grid, work, transient_spec, traction, slip,
-               memory, dt, f, aux, advance):
-    """Contact forces; transient-FASTSIM contact points advance their memory when
-    ``advance`` (once per step) and otherwise keep the forces of the step's start."""
-    contact_forces(q, qd, Crel, contact, law, friction, grid, work, f, aux)
-    if not advance:
-        return
-    nc = contact.shape[0]
-    yn = grid[0]
-    for i in range(nc):
-        if int(law[i, 0]) != TRANSIENT_FASTSIM:
-            continue
-        F3 = aux[i, 0]
-        scale = (F3 / contact[i, 2]) ** (1.0 / 3.0) if F3 > 0.0 else 0.0
-        F1, F2, M3 = fastsim_transient_forces(
-            contact[i, 6] * scale, contact[i, 7] * scale, F3, contact[i, 10], law[i, 1],
-            law[i, 2], law[i, 3], aux[i, 1], aux[i, 2], contact[i, 5], int(friction[0]),
-            friction[1], friction[2], friction[3], contact[i, 11], yn, transient_spec[i, 1] > 0.5,
-            transient_spec[i, 0], dt, traction[i], slip[i], memory[i])
-        f[3 * i] = F1 - contact[i, 8]
-        f[3 * i + 1] = F2 - contact[i, 9]
-        aux[i, 4] = F1
-        aux[i, 5] = F2
