@@ -12,9 +12,10 @@ from scipy import integrate
 
 from squeal_cli.cli import main
 from squeal_cli.dynamics.modal_files import read_rail_modes
-from squeal_cli.dynamics.rail import (BeamSection, Foundation, default_fit_frequencies,
-                                      euler_bernoulli_receptance, fit_equivalent_modes,
-                                      fit_track, load_track, modal_mobility, rod_receptance,
+from squeal_cli.dynamics.rail import (FIT_VERSION, MAX_DAMPING_RATIO, BeamSection, Foundation,
+                                      default_fit_frequencies, euler_bernoulli_receptance,
+                                      fit_equivalent_modes, fit_track, load_track,
+                                      mass_line_bound, modal_mobility, rod_receptance,
                                       timoshenko_receptance)
 from tests.conftest import REPO
 
@@ -111,13 +112,56 @@ def test_fit_recovers_known_modes():
     np.testing.assert_allclose(fit.modes.freq_hz, true[0], rtol=1e-2)
 
 
-def test_default_track_fit_within_1_5_db():
+def test_mass_line_bound_excludes_no_genuine_modes():
+    """Far above its modes a modal system is mass-like, omega |Y| = sum 1/m_j: the bound
+    is below its lightest mode; an infinite rod (a dashpot, 1/(2 sqrt(EA m))) gets
+    |Z| / omega."""
+    f = default_fit_frequencies(20, 20000)
+    masses = np.array([50.0, 20.0, 5.0])
+    y = modal_mobility([150.0, 800.0, 3000.0], [0.1, 0.2, 0.3], masses, f)
+    assert 1 / np.sum(1 / masses) * 0.9 < mass_line_bound(f, y) < masses.min()
+    dashpot = np.full(f.shape, 1 / 6.25e5, dtype=complex)
+    assert mass_line_bound(f, dashpot) == pytest.approx(6.25e5 / (2 * np.pi * 20000), rel=0.03)
+
+
+def test_default_track_fit_is_physical_and_within_2_db():
+    """Bounded fit (zeta <= 2, no mode lighter than the mass-line bound at 5 kHz). The
+    unbounded fit reached 0.50 / 0.58 / 1.45 dB only by making one ~1 kg damper per
+    direction (zeta 4-9, e.g. 1.1 kg at zeta 6.7 laterally), which the stuck contact
+    turns into a pole RK4 cannot integrate at 5e-6 s; the bounded one costs some
+    accuracy at the top of the band, where a finite modal model turns mass-like
+    (x 1.2, y 0.8, z 1.9 dB), hence 2 dB here instead of 1.5."""
     track, spec = load_track(TRACK)
     fits = fit_track(track, spec)
+    lightest = {"x": 19.0, "y": 8.0, "z": 8.0}     # |Z| / omega of the track at 5 kHz [kg]
     for direction, fit in fits.items():
-        assert fit.max_error_db < 1.5, direction
+        assert fit.max_error_db < 2.0, direction
         assert fit.band_hz == (100.0, 5000.0)
-        assert np.all(fit.modes.modal_mass > 0) and np.all(fit.modes.damping_ratio > 0)
+        assert np.all(fit.modes.modal_mass > lightest[direction]), direction
+        assert np.all(fit.modes.damping_ratio > 0)
+        assert np.all(fit.modes.damping_ratio <= MAX_DAMPING_RATIO * (1 + 1e-9)), direction
+
+
+def test_default_rail_keeps_rk4_stable_at_the_paper_step():
+    """With the contact stuck (the stiffest state, reached whenever a creepage passes
+    zero) the single-contact paper case a is inside RK4's stability region at 5e-6 s
+    (the unbounded fit: |lambda| dt = 9.8). On the two-contact case b the wheel alone,
+    on a rigid rail, already gives |lambda| dt = 2.7; the rail adds little to it now
+    (unbounded fit: 10.6). The fitted modes are cached under the fit's version."""
+    from squeal_cli.analysis.model import build_point_model, cache_dir
+    from squeal_cli.analysis.timedomain import RK4_LIMIT, rk4_step_warning
+    from squeal_cli.config import load_case
+    from squeal_cli.plan import build_plan
+    from tests.conftest import CASES
+
+    def model(case_file, index):
+        plan = build_plan(load_case(CASES / case_file, {}))
+        return build_point_model(plan.loaded, plan.points[index].case)
+
+    assert rk4_step_warning(model("paper_case_a.yaml", 16), 5e-6) is None
+    # |lambda| 5e-6 < 4.5 <=> no warning at the step 5e-6 RK4_LIMIT / 4.5
+    assert rk4_step_warning(model("paper_case_b.yaml", 100), 5e-6 * RK4_LIMIT / 4.5) is None
+    assert list(cache_dir().glob(f"rail-*-fit{FIT_VERSION}.h5"))
 
 
 def test_rail_fit_command_writes_modes_and_plot(tmp_path):

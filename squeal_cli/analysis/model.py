@@ -62,8 +62,8 @@ def _wheel_from_file(path: str, digest: str) -> WheelModes:
 @lru_cache(maxsize=8)
 def _rail_from_track(path: str, digest: str):
     from squeal_cli.dynamics.modal_files import read_rail_modes, write_rail_modes
-    from squeal_cli.dynamics.rail import fit_track, load_track
-    cached = cache_dir() / f"rail-{digest[:16]}.h5"
+    from squeal_cli.dynamics.rail import FIT_VERSION, fit_track, load_track
+    cached = cache_dir() / f"rail-{digest[:16]}-fit{FIT_VERSION}.h5"   # fit changes: new key
     if cached.is_file():
         return read_rail_modes(cached)
     track, spec = load_track(path)

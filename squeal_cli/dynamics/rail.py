@@ -23,7 +23,10 @@ lower layer k_b (1 + i eta_b): s = k_p* (k_b* - m_s w^2) / (k_p* + k_b* - m_s w^
 Equivalent modal model (paper Appendix B): in each direction three modes with
 frequency f_j, damping ratio zeta_j and modal mass m_j, Y(w) = sum_j i w / (m_j (w_j^2 -
 w^2 + 2 i zeta_j w_j w)), fitted by least squares to a target mobility on a
-logarithmic frequency grid (error in log magnitude and phase).
+logarithmic frequency grid (error in log magnitude and phase), each damping ratio at
+most 2 and each modal mass at least the rail's mass-line bound at the top of the band
+(see :func:`fit_equivalent_modes`: an unbounded fit makes ~1 kg dampers that RK4 at
+the paper's time step cannot integrate).
 """
 
 from __future__ import annotations
@@ -197,9 +200,34 @@ class FitResult:
     target: np.ndarray = field(repr=False)
 
 
+# Bounds of the fitted modes. FIT_VERSION names the fitting procedure: fitted rail
+# modes are cached under it (squeal_cli.analysis.model), so raise it whenever a change
+# here changes the fitted modes.
+FIT_VERSION = 2
+MAX_DAMPING_RATIO = 2.0
+
+
+def mass_line_bound(freq_hz: np.ndarray, mobility: np.ndarray) -> float:
+    """The lightest modal mass [kg] a fit may use: 1 / (omega |Y|) at the top of the
+    band (the geometric mean over its last 5 % in frequency), the mass whose mass-line
+    mobility equals the target there.
+
+    It excludes no genuine set of modes below that frequency: far above its modes a
+    modal system is mass-like, |Y| omega = sum 1/m_j >= 1/min m_j. An infinite rail is
+    never mass-like (dashpot-like at high frequency); the bound keeps its equivalent
+    modes from being lighter than the rail's impedance there allows (default track:
+    20 kg longitudinally, 8.5 kg laterally and vertically at 5 kHz)."""
+    freq_hz = np.asarray(freq_hz, dtype=float)
+    top = freq_hz >= freq_hz.max() / 1.05
+    return float(np.exp(np.mean(-np.log(2 * np.pi * freq_hz[top]
+                                        * np.abs(np.asarray(mobility)[top])))))
+
+
 def fit_equivalent_modes(direction: str, freq_hz: np.ndarray, target: np.ndarray,
                          n_modes: int = 3, check_band_hz: tuple[float, float] = (100.0, 5000.0),
-                         phase_weight: float = 0.2, outside_weight: float = 0.2) -> FitResult:
+                         phase_weight: float = 0.2, outside_weight: float = 0.2,
+                         max_damping_ratio: float = MAX_DAMPING_RATIO,
+                         min_modal_mass: float | None = None) -> FitResult:
     """Least-squares fit of ``n_modes`` equivalent modes to a target mobility.
 
     The residual is the complex log ratio log(Y_fit / Y_target): its real part is the
@@ -208,6 +236,15 @@ def fit_equivalent_modes(direction: str, freq_hz: np.ndarray, target: np.ndarray
     happen, e.g. 20-100 Hz) count with ``outside_weight``. Several starts (log-spaced
     frequencies, a few damping levels) are tried and the best is then polished to
     minimise the largest error in the band.
+
+    The modes are kept physical (bounds on the whole search, the polish included):
+    damping ratio at most ``max_damping_ratio`` and modal mass at least
+    ``min_modal_mass`` [kg], by default :func:`mass_line_bound` of the target. Without
+    them the fit of an infinite rail, whose mobility is dashpot-like at high frequency,
+    turns one mode per direction into a ~1 kg damper (zeta 4-9): a fitting artefact that
+    puts a real pole of |lambda| ~ 2e6 1/s into the coupled model once the creep
+    damping of a stuck contact (~1.6e6 N s/m) acts on it, far beyond what RK4 at the
+    paper's 5e-6 s can integrate.
     """
     freq_hz = np.asarray(freq_hz, dtype=float)
     target = np.asarray(target, dtype=complex)
@@ -228,6 +265,14 @@ def fit_equivalent_modes(direction: str, freq_hz: np.ndarray, target: np.ndarray
         phase = np.angle(np.exp(1j * r.imag))
         return np.concatenate([weight * r.real, phase_weight * weight * phase])
 
+    if min_modal_mass is None:
+        min_modal_mass = mass_line_bound(freq_hz[band], target[band])
+    if not (max_damping_ratio > 1e-3 and 0 <= min_modal_mass < 1e6):
+        raise ValueError("need max_damping_ratio > 1e-3 and 0 <= min_modal_mass < 1e6 kg")
+    lower = np.log(np.concatenate([np.full(n_modes, f_lo / 4), np.full(n_modes, 1e-3),
+                                   np.full(n_modes, max(min_modal_mass, 1e-3))]))
+    upper = np.log(np.concatenate([np.full(n_modes, f_hi * 4), np.full(n_modes, max_damping_ratio),
+                                   np.full(n_modes, 1e6)]))
     # modal mass guess from the target: |Y| ~ 1/(2 zeta m w) at resonance
     best = None
     for spread in (1.0, 0.6):
@@ -237,10 +282,6 @@ def fit_equivalent_modes(direction: str, freq_hz: np.ndarray, target: np.ndarray
             y0 = np.abs(np.interp(f0, freq_hz, np.abs(target)))
             m0 = 1 / (2 * zeta0 * 2 * np.pi * f0 * y0)
             p0 = np.log(np.concatenate([f0, np.full(n_modes, zeta0), m0]))
-            lower = np.log(np.concatenate([np.full(n_modes, f_lo / 4), np.full(n_modes, 1e-3),
-                                           np.full(n_modes, 1e-3)]))
-            upper = np.log(np.concatenate([np.full(n_modes, f_hi * 4), np.full(n_modes, 5.0),
-                                           np.full(n_modes, 1e6)]))
             sol = least_squares(residual, np.clip(p0, lower + 1e-9, upper - 1e-9),
                                 bounds=(lower, upper), x_scale="jac", max_nfev=4000)
             if best is None or sol.cost < best.cost:
@@ -255,7 +296,7 @@ def fit_equivalent_modes(direction: str, freq_hz: np.ndarray, target: np.ndarray
     candidates = [best.x]
     start = best.x
     for _ in range(2):
-        start = minimize(worst, start, method="Nelder-Mead",
+        start = minimize(worst, start, method="Nelder-Mead", bounds=list(zip(lower, upper)),
                          options={"maxiter": 30000, "maxfev": 30000, "xatol": 1e-7,
                                   "fatol": 1e-10}).x
         candidates.append(start)
