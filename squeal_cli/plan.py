@@ -30,9 +30,10 @@ import numpy as np
 from squeal_cli.config import (DATA_FILE_KEYS, Case, LoadedCase, check_data_files,
                                parse_dotted, set_dotted, si_parameters, validate_case)
 from squeal_cli.errors import CaseError, KeyPath, Problem
+from squeal_cli.analysis.model import model_identity
 from squeal_cli.steady_state import SteadyStateUse, resolve_steady_state
 
-POINT_SCHEMA_VERSION = 1
+POINT_SCHEMA_VERSION = 2     # 2: the default wheel and track and the rail-fit version are part of the id
 MAX_POINTS = 100_000
 _MAX_PROBLEMS = 25
 _SIGNIFICANT = 12
@@ -373,7 +374,7 @@ def build_plan(loaded: LoadedCase) -> Plan:
             for p in exc.problems:
                 problems.setdefault(str(p), p)
             continue
-        params = si_parameters(resolved, point_loaded)
+        params = {**si_parameters(resolved, point_loaded), "models": model_identity(resolved)}
         pid = point_id(params)
         if pid in index_of:
             merged += 1

@@ -63,12 +63,14 @@ def test_ids_are_stable_across_processes():
 
 
 def test_id_golden_value(write_case):
-    """Regression guard: a change to how ids are made must bump POINT_SCHEMA_VERSION."""
+    """Regression guard: a change to how ids are made must bump POINT_SCHEMA_VERSION. The
+    id also covers the shipped default wheel and track files and the rail-fit version, so
+    editing those changes it too (on purpose: results of another model are not reused)."""
     plan = build_plan(load_case(write_case(MINIMAL_CASE)))
     assert plan.points[0].point_id == GOLDEN_ID
 
 
-GOLDEN_ID = "e315c225b3b1650a67796f48259fecfa0d3c26a1bf04c8e037ebc93c57f98417"
+GOLDEN_ID = "4c64fa5abd939bf63ce3fcddfe962581d22dabbde6eea3621fe5211ff2c144a9"
 
 
 def test_id_depends_on_physics_only(write_case, tmp_path):
@@ -183,3 +185,13 @@ def test_find_point_by_prefix_and_index():
 def test_canonical_json_normalises_floats():
     assert canonical_json({"b": -0.0, "a": 0.1 + 0.2}) == '{"a":0.3,"b":0.0}'
     assert canonical_json([float("inf")]) == '["inf"]'
+
+
+def test_id_follows_the_default_models(write_case, monkeypatch):
+    """A new rail-fitting procedure gives new ids (a resumed sweep must not keep results
+    computed with the old rail model)."""
+    import squeal_cli.dynamics.rail as rail
+    before = build_plan(load_case(write_case(MINIMAL_CASE))).points[0].point_id
+    monkeypatch.setattr(rail, "FIT_VERSION", rail.FIT_VERSION + 1)
+    after = build_plan(load_case(write_case(MINIMAL_CASE, "b.yaml"))).points[0].point_id
+    assert after != before

@@ -32,6 +32,20 @@ DEFAULT_WHEEL = REPO_CONFIGS / "wheel_resilient_tram.yaml"
 DEFAULT_TRACK = REPO_CONFIGS / "track_grooved_tram.yaml"
 
 
+def model_identity(case: Case) -> dict:
+    """What defines the wheel and rail models beyond the case's own keys, for a point's
+    identity: the content of the shipped default wheel / track when the case names no file,
+    and the version of the rail-fitting procedure (a new fit gives new results, so it must
+    give new point ids, or a resumed sweep would keep results of the old model)."""
+    from squeal_cli.dynamics.rail import FIT_VERSION
+    out = {"rail_fit_version": FIT_VERSION}
+    if case.wheel.modes_file is None and case.wheel.geometry_file is None:
+        out["default_wheel"] = "sha256:" + file_digest(DEFAULT_WHEEL)
+    if case.rail.modes_file is None:
+        out["default_track"] = "sha256:" + file_digest(DEFAULT_TRACK)
+    return out
+
+
 def cache_dir() -> Path:
     """Where generated wheel modes and fitted rail modes are kept."""
     path = Path(os.environ.get("SQUEAL_CACHE", Path.home() / ".cache" / "squeal"))
