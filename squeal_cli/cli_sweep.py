@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -14,6 +15,7 @@ EXAMPLE = """Example:
   squeal sweep configs/smoke.yaml -o results/smoke.h5
   squeal sweep configs/cases/paper_case_b.yaml -j 2          # resumes if interrupted
   squeal sweep configs/cases/paper_case_b.yaml --rebuild     # results.h5 from the point files
+  squeal sweep configs/cases/paper_case_b.yaml --point-timeout 60 --rerun-failed
   squeal sweep configs/cases/paper_case_c.yaml --backend dask --scheduler tcp://head:8786
 """
 
@@ -31,21 +33,40 @@ EXAMPLE = """Example:
               help="Local worker processes, or a Dask cluster.")
 @click.option("--scheduler", metavar="ADDRESS",
               help="With --backend dask: the scheduler (tcp://host:8786); default a LocalCluster.")
+@click.option("--point-timeout", "point_timeout", type=float, default=None, metavar="S",
+              help="Store a point that runs longer than S seconds as failed (timeout) and go "
+                   "on (default: sweep.point_timeout_s of the case, else no limit).")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @_reports_bad_input
-def sweep(case, sets, output, jobs, rerun_failed, force, rebuild, backend, scheduler, quiet):
+def sweep(case, sets, output, jobs, rerun_failed, force, rebuild, backend, scheduler,
+          point_timeout, quiet):
     """Run every point of a case (CEA and/or time domain, as the case says) in parallel
     and store the results in HDF5 (/points, /cea, /td).
 
     Each finished point is first saved on its own (<results>.points/<id>.json), so an
-    interrupted or killed sweep loses nothing finished: run the same command again to
-    resume. A failing point is stored as failed with its reason and the sweep goes on.
+    interrupted (Ctrl-C, exit code 130) or killed sweep loses nothing finished: run the
+    same command again to resume. A failing or timed-out point is stored as failed with
+    its reason and the sweep goes on; --rerun-failed runs those again.
     """
+    try:
+        _sweep(case, sets, output, jobs, rerun_failed, force, rebuild, backend, scheduler,
+               point_timeout, quiet)
+    except KeyboardInterrupt:              # before any point ran (reading the case)
+        click.echo("interrupted: nothing was run", err=True)
+        sys.exit(130)
+
+
+def _sweep(case, sets, output, jobs, rerun_failed, force, rebuild, backend, scheduler,
+           point_timeout, quiet):
+    import math
     import os
 
     from squeal_cli.errors import CaseError
     from squeal_cli.sweep.runner import point_dir, read_point_files, run_sweep
     from squeal_cli.sweep.store import write_results
+    if point_timeout is not None and not (math.isfinite(point_timeout) and point_timeout > 0):
+        raise CaseError.single("--point-timeout", f"must be a number of seconds > 0 "
+                                                  f"(got {point_timeout:g})")
     plan = _load_plan(case, sets)
     out = Path(output or plan.loaded.case.output.file or f"{plan.loaded.name}.h5")
     if rebuild:
@@ -55,17 +76,20 @@ def sweep(case, sets, output, jobs, rerun_failed, force, rebuild, backend, sched
         click.echo(f"{out}: rebuilt from {stored} of {len(plan.points)} point files")
         return
     n_jobs = jobs or os.cpu_count() or 1
+    timeout = point_timeout if point_timeout is not None else plan.loaded.case.sweep.point_timeout_s
     try:
         summary = run_sweep(plan, out, n_jobs, rerun_failed, force, progress=not quiet,
-                            backend=backend, scheduler=scheduler)
+                            backend=backend, scheduler=scheduler, point_timeout_s=timeout)
     except RuntimeError as exc:
         raise CaseError.single(str(out), str(exc)) from None
     counts = ", ".join(f"{v} {k}" for k, v in sorted(summary.counts.items())) or "nothing new"
     click.echo(f"{plan.loaded.name}: {summary.total} points, {summary.skipped} already stored, "
                f"{summary.ran} run ({counts}) in {summary.wall_s:.1f} s on {n_jobs} worker(s)")
-    if summary.interrupted:
-        click.echo("interrupted: everything finished is kept; run the same command to resume")
     click.echo(f"results: {out}")
+    if summary.interrupted:
+        click.echo(f"interrupted: {summary.stored} of {summary.total} points are stored in {out}; "
+                   f"run the same command to resume", err=True)
+        sys.exit(130)
 
 
 @click.command("warmup", epilog="Example:\n\n\b\n  squeal warmup")

@@ -213,6 +213,13 @@ class Perturbation(_Section):
     contact_point: Literal["I", "II"] = "I"
 
 
+# Trace channels that can be kept at every time step besides the decimated traces (the
+# names of the Trace fields); "time" always comes with them.
+FullRateChannel = Literal["wheel_velocity_all", "rail_velocity_all", "normal_force", "creepage",
+                          "penetration", "contact_force"]
+MAX_FULL_RATE_STEPS = 2_000_000     # 2e6 steps x 25 values x 8 B = 400 MB for two contacts
+
+
 class TimeDomain(_Section):
     """Nonlinear time-domain simulation settings (fixed-step RK4 by default)."""
 
@@ -222,6 +229,8 @@ class TimeDomain(_Section):
     duration_s: float = Field(0.5, gt=0, le=100)
     contact_update: Literal["stage", "step"] = "stage"
     decimation: int = Field(10, ge=1, le=100000, description="keep every n-th sample in traces")
+    full_rate_channels: list[FullRateChannel] = Field(
+        default_factory=list, description="channels also kept at every time step")
     perturbation: Perturbation = Perturbation()
 
     @model_validator(mode="after")
@@ -229,6 +238,11 @@ class TimeDomain(_Section):
         if self.dt_s * 10 > self.duration_s:
             raise ValueError(_at("duration_s", f"must be at least 10 time steps "
                                                f"(dt_s = {self.dt_s:g} s)"))
+        steps = self.duration_s / self.dt_s
+        if self.full_rate_channels and steps > MAX_FULL_RATE_STEPS:
+            raise ValueError(_at("full_rate_channels", f"full-rate traces are kept for at most "
+                                 f"{MAX_FULL_RATE_STEPS:,} time steps; duration_s / dt_s = "
+                                 f"{steps:,.0f} (shorten duration_s or keep decimated traces)"))
         end = self.perturbation.start_s + self.perturbation.duration_s
         if end >= self.duration_s:
             raise ValueError(_at("perturbation", f"ends at {end:g} s, not before the end of the "
@@ -251,6 +265,9 @@ class Sweep(_Section):
     n: int | None = Field(None, ge=1, le=1_000_000, description="number of points (random mode)")
     seed: int | None = Field(None, ge=0, description="random seed (random mode)")
     sampler: Literal["random", "lhs", "sobol"] = "random"
+    point_timeout_s: float | None = Field(
+        None, gt=0, description="wall-time limit of one point; a longer point is stored as "
+                                "failed (timeout) and the sweep goes on")
 
     @model_validator(mode="after")
     def _random_needs_n(self):
@@ -294,7 +311,8 @@ PHYSICS_SECTIONS = ("vehicle", "track", "wheel", "rail", "contact", "friction", 
 # Settings that choose what is computed or stored, not the result of a computation:
 # they do not change a point's identity.
 NOT_IN_IDENTITY = (("analysis", "cea"), ("analysis", "time_domain", "enabled"),
-                   ("analysis", "time_domain", "decimation"), ("track", "curve_radius_m"))
+                   ("analysis", "time_domain", "decimation"),
+                   ("analysis", "time_domain", "full_rate_channels"), ("track", "curve_radius_m"))
 # Keys added after the first release: left unset, they are not part of a point's identity,
 # so the ids of existing studies do not change (and their sweeps still resume).
 ADDED_OPTIONAL_KEYS = (("wheel", "damping_ratio"),)
@@ -314,6 +332,7 @@ class LoadedCase:
     case: Case
     doc: Document
     raw: dict
+    sets: tuple[str, ...] = ()     # the --set overrides applied, as typed (KEY=VALUE)
 
     @property
     def path(self) -> str:
@@ -355,7 +374,8 @@ def load_case(path: str | Path, overrides: dict[str, tuple[object, str]] | None 
         set_dotted(raw, key, value)
         relocate[key] = Problem("--set", None, None, f"{dotted}={text}", "")
     case = validate_case(raw, doc, relocate)
-    loaded = LoadedCase(case=case, doc=doc, raw=raw)
+    loaded = LoadedCase(case=case, doc=doc, raw=raw,
+                        sets=tuple(f"{k}={text}" for k, (_, text) in (overrides or {}).items()))
     check_data_files(loaded, relocate)
     return loaded
 

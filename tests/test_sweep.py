@@ -1,7 +1,9 @@
-"""The sweep engine through the real command: smoke sweep, resume, kill, lock, failures."""
+"""The sweep engine through the real command: smoke sweep, resume, kill, Ctrl-C, lock,
+failures, point timeout, reading the results with h5py, pandas and xarray."""
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -22,9 +24,9 @@ def squeal(*args, env=None, wait=True):
     exe = Path(sys.executable).parent / "squeal"
     cmd = [str(exe), *map(str, args)]
     full_env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", **(env or {})}
-    if not wait:
+    if not wait:        # its own process group, like a job in a terminal: its workers too
         return subprocess.Popen(cmd, cwd=REPO, env=full_env, stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, text=True)
+                                stderr=subprocess.PIPE, text=True, start_new_session=True)
     return subprocess.run(cmd, cwd=REPO, env=full_env, capture_output=True, text=True)
 
 
@@ -34,6 +36,24 @@ def tables(path):
         td = {k: f["td"][k][()] for k in f["td"]}
         cea = {k: f["cea"][k][()] for k in f["cea"]}
     return points, td, cea
+
+
+def assert_same_tables(got, ref):
+    """The tables (points, td, cea) hold the same rows, whatever their order, up to the
+    wall times and the row numbers."""
+    for g, r in zip(got, ref):
+        assert g.keys() == r.keys()
+        keys = [k for k in ("point_id", "rank") if k in g]
+        order_g = np.lexsort([g[k] for k in reversed(keys)])
+        order_r = np.lexsort([r[k] for k in reversed(keys)])
+        for k in g:
+            if k in ("wall_s", "row"):
+                continue
+            a, b = g[k][order_g], r[k][order_r]
+            if a.dtype.kind == "f":
+                np.testing.assert_allclose(a, b, rtol=1e-9, equal_nan=True, err_msg=k)
+            else:
+                assert np.array_equal(a, b), k
 
 
 @pytest.fixture(scope="module")
@@ -91,9 +111,8 @@ def test_killed_sweep_resumes_without_losing_or_duplicating_points(smoke_run, tm
     for delay in (0.5, 3.0):
         proc = squeal("sweep", SMOKE, "-o", out, "-j", 2, "--quiet", wait=False)
         time.sleep(delay)
-        proc.send_signal(signal.SIGKILL)
+        os.killpg(proc.pid, signal.SIGKILL)       # the sweep and its workers, nothing else
         proc.wait()
-        subprocess.run(["pkill", "-9", "-f", "loky"], capture_output=True)   # orphaned workers
     done = squeal("sweep", SMOKE, "-o", out, "-j", 2, "--quiet")
     assert done.returncode == 0, done.stderr
     got, ref = tables(out), tables(reference)
@@ -131,3 +150,187 @@ def test_dask_local_cluster_gives_the_same_results(smoke_run, tmp_path):
     assert list(got[1]["point_id"][g]) == list(ref[1]["point_id"][r])
     for key in ("freq_hz", "axial_rms_m_s", "growth_rate_per_s"):
         np.testing.assert_allclose(got[1][key][g], ref[1][key][r], rtol=1e-12, equal_nan=True)
+
+
+def _cmdline(process) -> str:
+    import psutil
+    try:
+        return " ".join(process.cmdline())
+    except psutil.Error:                # gone meanwhile
+        return ""
+
+
+def _interrupt(out, when):
+    """Start a sweep, send SIGINT to its process group (what Ctrl-C in a terminal does) at
+    ``when(files, workers)``, check it stopped cleanly and return the ids it kept."""
+    import psutil
+    files = out.with_name(out.name + ".points")
+    proc = squeal("sweep", SMOKE, "-o", out, "-j", 2, "--quiet", wait=False)
+    deadline = time.monotonic() + 120
+    while True:
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "the moment never came"
+        family = psutil.Process(proc.pid).children(recursive=True)
+        workers = [p for p in family if "popen_loky_posix" in _cmdline(p)]
+        if when(list(files.glob("*.json")), workers):
+            break
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr and "Aborted" not in stderr, stderr
+    kept = {p.name.removesuffix(".json") for p in files.glob("*.json")}
+    assert f"interrupted: {len(kept)} of 8 points are stored in {out}; run the same " \
+           f"command to resume" in stderr
+    _, alive = psutil.wait_procs(family, timeout=15)      # no worker left behind
+    assert not alive, [_cmdline(p) for p in alive]
+    points, _, _ = tables(out)                     # the file opens: every finished point
+    assert sorted(points["point_id"].astype(str)) == sorted(kept)
+    return kept
+
+
+def test_ctrl_c_stops_cleanly_keeps_the_finished_points_and_resumes(smoke_run, tmp_path):
+    reference, _ = smoke_run
+    out = tmp_path / "interrupted.h5"
+    # while the workers start (importing: they must not print a KeyboardInterrupt each)
+    seen = []
+    _interrupt(out, lambda files, workers: len(workers) == 2 and (
+        seen.append(time.monotonic()) or time.monotonic() - seen[0] > 0.3))
+    # once some points are done and others running
+    kept = _interrupt(out, lambda files, workers: len(files) > 0)
+    assert 0 < len(kept) < 8
+    again = squeal("sweep", SMOKE, "-o", out, "-j", 2, "--quiet")
+    assert again.returncode == 0, again.stderr
+    assert f"{len(kept)} already stored, {8 - len(kept)} run" in again.stdout
+    assert_same_tables(tables(out), tables(reference))
+
+
+TIMEOUT_CASE = f"""\
+name: smoke-timeout
+vehicle: {{speed_kmh: 10}}
+track: {{gauge_mm: 1445, curve_radius_m: 17.5}}
+wheel: {{side: inner}}
+contact:
+  I:
+    hertz: {{semi_axes: {{a_mm: 4.1, b_mm: 3.2, at_load_kN: 25.9}}}}
+friction: {{law: polach, mu0: 0.45}}
+creep_force: {{law: polach}}
+steady_state:
+  table: {REPO / "configs" / "steady_states_tramcar.csv"}
+analysis:
+  time_domain: {{decimation: 20}}
+sweep:
+  point_timeout_s: 4
+  axes:
+    contact.I.lateral_position_mm: [5, 20]
+    analysis.time_domain.duration_s: [60, 0.1]   # a point of about a minute, and a short one
+"""
+
+
+def test_a_point_over_the_timeout_is_stored_as_failed_and_the_sweep_goes_on(tmp_path):
+    case = tmp_path / "timeout.yaml"
+    case.write_text(TIMEOUT_CASE, encoding="utf-8")
+    out = tmp_path / "timeout.h5"
+
+    def stored():
+        points, td, _ = tables(out)
+        long = points["analysis.time_domain.duration_s"] == 60
+        return (long, points["status"].astype(str), points["reason"].astype(str),
+                points["wall_s"], points["point_id"].astype(str), td["point_id"].astype(str))
+
+    first = squeal("sweep", case, "-o", out, "-j", 2, "--quiet")        # sweep.point_timeout_s
+    assert first.returncode == 0, first.stderr
+    assert "4 run" in first.stdout and "2 failed" in first.stdout
+    long, status, reason, wall, ids, td_ids = stored()
+    assert long.sum() == 2
+    assert list(status[long]) == ["failed"] * 2
+    assert list(reason[long]) == ["timeout: point exceeded 4 s"] * 2
+    assert np.all((wall[long] >= 4) & (wall[long] < 7))    # killed, not waited for
+    assert set(status[~long]) <= {"stable", "squeal"}
+    assert sorted(td_ids) == sorted(ids[~long])             # the short points ran in full
+    short_walls = wall[~long].copy()
+
+    # --rerun-failed reruns the timed-out points; --point-timeout overrides the case file;
+    # with one worker the sweep runs in this process, and still goes on after a timeout
+    again = squeal("sweep", case, "-o", out, "-j", 1, "--quiet", "--rerun-failed",
+                   "--point-timeout", 1.5)
+    assert again.returncode == 0, again.stderr
+    assert "2 already stored, 2 run (2 failed)" in again.stdout
+    long, status, reason, wall, ids, td_ids = stored()
+    assert list(reason[long]) == ["timeout: point exceeded 1.5 s"] * 2
+    assert np.all((wall[long] >= 1.5) & (wall[long] < 4.5))
+    assert np.array_equal(wall[~long], short_walls)         # done points are not rerun
+
+
+def test_bad_point_timeouts_are_one_clear_error(tmp_path):
+    result = squeal("sweep", SMOKE, "-o", tmp_path / "x.h5", "--point-timeout", 0)
+    assert result.returncode == 2
+    assert result.stderr.strip() == "error: --point-timeout: must be a number of seconds > 0 (got 0)"
+    case = tmp_path / "bad.yaml"
+    case.write_text(TIMEOUT_CASE.replace("point_timeout_s: 4", "point_timeout_s: -1"),
+                    encoding="utf-8")
+    result = squeal("sweep", case, "-o", tmp_path / "x.h5")
+    assert result.returncode == 2
+    assert result.stderr.strip() == f"error: {case}:15:20: sweep.point_timeout_s: must be > 0 (got -1)"
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_results_read_alike_with_h5py_pandas_and_xarray(smoke_run):
+    import warnings
+
+    import pandas as pd
+    import xarray as xr
+    out, _ = smoke_run
+    with h5py.File(out) as f:                  # plain h5py, and pandas as in the README
+        raw = {g: {k: f[g][k][()] for k in f[g]} for g in ("points", "cea", "td")}
+        units = {g: {k: f[g][k].attrs["units"] for k in f[g]} for g in raw}
+        frames = {g: pd.DataFrame({k: f[g][k][()] for k in f[g]}) for g in raw}
+    assert [len(frames[g]) for g in ("points", "cea", "td")] == [8, 80, 8]
+    for group, columns in raw.items():
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")     # e.g. h5netcdf's phony_dims warning
+            with xr.open_dataset(out, group=group, engine="h5netcdf") as ds:
+                ds.load()
+        assert dict(ds.sizes) == {"row": len(frames[group])}
+        assert set(ds.variables) == set(columns)
+        assert list(ds["row"].values) == list(range(len(frames[group])))
+        for name, values in columns.items():
+            assert ds[name].dims == ("row",), name
+            assert ds[name].attrs["units"] == units[group][name], name
+            got, framed = ds[name].values, frames[group][name].to_numpy()
+            if values.dtype.kind == "O":                   # h5py: bytes; xarray: str
+                text = [v.decode() for v in values]
+                assert list(got) == text and [v.decode() for v in framed] == text, name
+            else:
+                np.testing.assert_array_equal(got, values, err_msg=name)
+                np.testing.assert_array_equal(framed, values, err_msg=name)
+    with xr.open_dataset(out, group="points", engine="h5netcdf") as points, \
+            xr.open_dataset(out, group="td", engine="h5netcdf") as td:
+        by_id = td.set_coords("point_id").swap_dims(row="point_id")     # as in the README
+        squealing = points["point_id"].values[points["status"].values == "squeal"]
+        assert len(squealing) > 0
+        h5 = dict(zip(raw["td"]["point_id"].astype(str), raw["td"]["freq_hz"]))
+        assert list(by_id["freq_hz"].sel(point_id=squealing).values) == [h5[i] for i in squealing]
+
+
+def test_full_rate_channels_and_angle_of_attack_are_stored(tmp_path):
+    case = tmp_path / "full.yaml"
+    text = TIMEOUT_CASE.replace("  point_timeout_s: 4\n", "").replace(
+        "analysis.time_domain.duration_s: [60, 0.1]   # a point of about a minute, and a short one",
+        "analysis.time_domain.duration_s: [0.01]").replace(
+        "time_domain: {decimation: 20}", "time_domain: {decimation: 20, full_rate_channels: [normal_force]}")
+    case.write_text(text + "output: {traces: all}\n", encoding="utf-8")
+    out = tmp_path / "full.h5"
+    result = squeal("sweep", case, "-o", out, "-j", 1, "--quiet",
+                    "--set", "friction.mu0=0.45")
+    assert result.returncode == 0, result.stderr
+    with h5py.File(out) as f:
+        assert json.loads(f.attrs["set_overrides"]) == ["friction.mu0=0.45"]
+        psi = f["points"]["angle_of_attack_deg"]
+        assert psi.attrs["units"] == "deg" and np.all(np.isfinite(psi[()]))
+        assert len(f["traces"]) == 2
+        for g in f["traces"].values():
+            full = g["full_rate"]
+            assert set(full) == {"time", "normal_force"} and full["normal_force"].attrs["units"] == "N"
+            assert len(full["time"]) == 2000
+            np.testing.assert_array_equal(full["normal_force"][::20], g["normal_force"][()])

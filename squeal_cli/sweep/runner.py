@@ -1,5 +1,5 @@
 """Running the points of a sweep: one pure function per point, a local process pool,
-per-point files that survive crashes, resume.
+per-point files that survive crashes, resume, a wall-time limit per point, Ctrl-C.
 
 ``run_point(loaded, point)`` does the physics of one point (CEA and/or time domain, as the
 case says) and returns a plain record; any exception becomes a ``failed`` record with its
@@ -10,6 +10,28 @@ so the results file is always complete and a killed sweep loses at most the poin
 were running. Rerunning the same command skips every point already stored (status
 stable, squeal or diverged); failed points rerun with ``rerun_failed``, everything with
 ``force``. A lock file refuses a second sweep on the same output while one runs.
+
+**Point timeout.** A Numba kernel cannot be interrupted from Python (no signal handler
+runs inside nopython code), and killing a pool worker from the parent breaks the pool
+(loky) or is impossible (a remote Dask worker). So with a timeout the worker does not run
+the point itself: it forks a child that runs it and writes the point's files, and waits
+for the child with a deadline. A child still running at the deadline is killed (SIGKILL)
+and the worker writes a ``failed`` record, reason ``timeout: point exceeded S s``, with
+the wall time; a child that dies of a signal (a crash, the OOM killer) gives a ``failed``
+record too. The worker stays free for the next point either way, on loky and on Dask
+alike. The fork is cheap: the worker loads the kernels and the wheel and rail models
+first, and every child inherits them. A child dies with its worker (``PR_SET_PDEATHSIG``
+on Linux), so no orphan keeps computing. Without a timeout points run in the worker.
+
+**Ctrl-C.** A terminal's Ctrl-C sends SIGINT to the whole process group, workers
+included. The workers ignore it: they are started while the parent ignores SIGINT (the
+pool is created and the first points dispatched in that short window, and an ignored
+signal stays ignored across exec), and each task makes sure again (a worker that loky
+restarts later); a local Dask cluster is started while the parent ignores SIGINT (a
+Ctrl-C during its start-up is lost). So only the parent is interrupted; it stops the pool (joblib terminates
+the workers and their children), writes the results file from every point file on disk,
+ignoring further SIGINTs while it does, and reports ``interrupted`` (the command exits
+130). Everything finished is kept; the same command resumes.
 """
 
 from __future__ import annotations
@@ -17,8 +39,11 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
+import threading
 import time
 import traceback
+import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,15 +66,18 @@ def _json_value(value):
 TRACE_FIELDS = {"time": "s", "wheel_velocity": "m/s", "rail_velocity": "m/s", "axial": "m/s",
                 "radial": "m/s", "normal_force": "N", "creepage": "1", "penetration": "m",
                 "contact_force": "N", "wheel_velocity_all": "m/s", "rail_velocity_all": "m/s"}
+FULL_RATE = "full_rate"     # traces/<id>/full_rate/<channel>: analysis.time_domain.full_rate_channels
 
 
-def run_point(loaded, point, keep_trace=None) -> dict:
-    """The record of one sweep point (never raises for a physics or input problem).
-    ``keep_trace(record, trace)`` is called with the time-domain trace when there is one."""
-    start = time.perf_counter()
-    case = point.case
-    contact = case.contact
-    record = {
+# What run_point imports (lazily, to keep the command line quick to start).
+POINT_MODULES = ("squeal_cli.analysis.model", "squeal_cli.analysis.cea",
+                 "squeal_cli.analysis.limitcycle", "squeal_cli.analysis.timedomain")
+
+
+def _new_record(point) -> dict:
+    """The inputs of a point's record, status failed until it has run."""
+    contact = point.case.contact
+    return {
         "point_id": point.point_id, "index": point.index, "count": point.count,
         "overrides": point.overrides, "steady_state_entry": point.steady.entry,
         "table_mu0": point.steady.table_mu0, "mu0_substituted": point.steady.mu0_substituted,
@@ -57,8 +85,17 @@ def run_point(loaded, point, keep_trace=None) -> dict:
         "normal_load_I_kN": contact.I.normal_load_kN,
         "normal_load_II_kN": contact.II.normal_load_kN if contact.II is not None else None,
         "lateral_position_I_mm": contact.I.lateral_position_mm,
+        "angle_of_attack_deg": point.steady.angle_of_attack_deg,
         "status": "failed", "reason": "", "cea": [], "td": None,
     }
+
+
+def run_point(loaded, point, keep_trace=None) -> dict:
+    """The record of one sweep point (never raises for a physics or input problem).
+    ``keep_trace(record, trace)`` is called with the time-domain trace when there is one."""
+    start = time.perf_counter()
+    case = point.case
+    record = _new_record(point)
     try:
         from squeal_cli.analysis.model import build_point_model
         model = build_point_model(loaded, case)
@@ -129,27 +166,168 @@ def read_point_files(directory: Path) -> dict[str, dict]:
 
 
 def write_trace_file(directory: Path, point_id: str, trace) -> None:
-    """Atomically write a point's decimated traces (npz) next to its record."""
+    """Atomically write a point's decimated traces (npz) next to its record, and its
+    full-rate channels when the case keeps some (as ``full_rate.<channel>``)."""
     import numpy as np
     directory.mkdir(parents=True, exist_ok=True)
     tmp = directory / f".{point_id}.{os.getpid()}.trace.tmp.npz"
-    np.savez(tmp, **{name: getattr(trace, name) for name in TRACE_FIELDS})
+    full_rate = {f"{FULL_RATE}.{name}": data for name, data in trace.full_rate.items()}
+    np.savez(tmp, **{name: getattr(trace, name) for name in TRACE_FIELDS}, **full_rate)
     with open(tmp, "rb") as fh:
         os.fsync(fh.fileno())
     os.replace(tmp, directory / f"{point_id}.trace.npz")
 
 
-def _work(loaded, point, directory: str) -> dict:
-    """Worker: run one point and store its files (traces first, the record last: a record
-    on disk means the point is complete) before returning it."""
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-
+def _run_and_store(loaded, point, directory: Path) -> dict:
+    """Run one point and store its files (traces first, the record last: a record on
+    disk means the point is complete)."""
     def keep(record, trace):
-        write_trace_file(Path(directory), record["point_id"], trace)
+        write_trace_file(directory, record["point_id"], trace)
         record["trace_file"] = f"{record['point_id']}.trace.npz"
     record = run_point(loaded, point, keep)
-    write_point_file(Path(directory), record)
+    write_point_file(directory, record)
     return record
+
+
+def _ignore_sigint() -> None:
+    """In a worker: Ctrl-C is the parent's business (see the module docstring)."""
+    if threading.current_thread() is threading.main_thread() \
+            and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@contextmanager
+def _sigint_ignored():
+    """SIGINT ignored in this process for the duration (main thread only; elsewhere a
+    no-op); processes started meanwhile inherit the ignored SIGINT."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+_WARM = False
+
+
+def _warm_worker(loaded, point) -> None:
+    """Load the kernels and this point's wheel and rail models into the worker once, so
+    that the children it forks inherit them instead of each loading them again."""
+    global _WARM
+    try:
+        if not _WARM:
+            import importlib
+            for module in POINT_MODULES:
+                importlib.import_module(module)
+            warmup()
+            _WARM = True
+    except Exception:            # the point itself (in its child) will report the problem
+        pass
+    _prepare_data(loaded, [point])
+
+
+def _die_with_parent() -> None:
+    """Linux: this (forked) process gets SIGKILL when the thread that forked it ends."""
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)          # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):                   # not Linux: best effort
+        pass
+
+
+def _wait_or_kill(pid: int, deadline: float) -> tuple[int, bool]:
+    """Wait for child ``pid`` until ``deadline`` (time.perf_counter() [s]), SIGKILL it
+    then; returns (its wait status, whether it was killed). Wakes up as soon as the child
+    ends (a pidfd on Linux, else polling every 20 ms)."""
+    import select
+    try:
+        fd = os.pidfd_open(pid)
+    except (AttributeError, OSError):
+        fd = None
+    try:
+        while True:
+            try:
+                done, status = os.waitpid(pid, os.WNOHANG)
+            except ChildProcessError:   # reaped by someone else: the point file tells
+                return 0, False
+            if done:
+                return status, False
+            left = deadline - time.perf_counter()
+            if left <= 0:
+                os.kill(pid, signal.SIGKILL)
+                return os.waitpid(pid, 0)[1], True
+            if fd is not None:
+                select.select([fd], [], [], left)
+            else:
+                time.sleep(min(0.02, left))
+    finally:
+        if fd is not None:
+            os.close(fd)
+
+
+def _run_with_timeout(loaded, point, directory: Path, timeout_s: float) -> dict:
+    """Run one point in a forked child, killed if it runs longer than ``timeout_s`` [s]
+    (see the module docstring); returns the point's record."""
+    _warm_worker(loaded, point)
+    parent = os.getpid()
+    start = time.perf_counter()
+    with warnings.catch_warnings():     # Python >= 3.12 warns about fork in a threaded
+        warnings.simplefilter("ignore", DeprecationWarning)   # process; the child only
+        pid = os.fork()                 # computes and writes its files, then _exits
+    if pid == 0:                        # the child: never returns
+        code = 1
+        try:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            _die_with_parent()
+            if os.getppid() == parent:
+                _run_and_store(loaded, point, directory)
+                code = 0
+        except BaseException:
+            pass
+        finally:
+            os._exit(code)
+    try:
+        status, killed = _wait_or_kill(pid, start + timeout_s)
+    except BaseException:               # interrupted while waiting: no orphan computing
+        try:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+        except (ProcessLookupError, ChildProcessError):
+            pass
+        raise
+    wall_s = time.perf_counter() - start
+    if os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0:   # finished, maybe just
+        try:                                                     # before the deadline
+            return json.loads((directory / f"{point.point_id}.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            reason = "the point's process ended without storing its result"
+    elif killed:
+        reason = f"timeout: point exceeded {timeout_s:g} s"
+    elif os.WIFSIGNALED(status):
+        reason = f"the point's process died of {signal.Signals(os.WTERMSIG(status)).name}"
+    else:
+        reason = f"the point's process failed (exit code {os.WEXITSTATUS(status)})"
+    record = _new_record(point)
+    record["reason"], record["wall_s"] = reason, wall_s
+    record = _json_value(record)
+    write_point_file(directory, record)
+    return record
+
+
+def _work(loaded, point, directory: str, timeout_s: float | None = None,
+          parent_pid: int | None = None) -> dict:
+    """Worker: run one point (in a child with a deadline when ``timeout_s`` is given) and
+    store its files before returning its record."""
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    if parent_pid is not None and os.getpid() != parent_pid:
+        _ignore_sigint()
+    if timeout_s is not None:
+        return _run_with_timeout(loaded, point, Path(directory), timeout_s)
+    return _run_and_store(loaded, point, Path(directory))
 
 
 @dataclass
@@ -160,6 +338,7 @@ class SweepSummary:
     counts: dict
     wall_s: float
     interrupted: bool = False
+    stored: int = 0                 # points of the plan in the results file at the end
 
 
 class SweepLock:
@@ -249,8 +428,11 @@ def _backend(name: str, jobs: int, scheduler: str | None):
     environ = {**dask.config.get("distributed.nanny.pre-spawn-environ"), "OMP_NUM_THREADS": 1,
                "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1, "NUMBA_NUM_THREADS": 1}
     with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
-        cluster = None if scheduler else LocalCluster(n_workers=jobs, threads_per_worker=1,
-                                                      processes=True, dashboard_address=None)
+        cluster = None
+        if not scheduler:       # its workers inherit an ignored SIGINT (module docstring);
+            with _sigint_ignored():     # Ctrl-C waits until the cluster has started
+                cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
         client = Client(scheduler or cluster)
         try:
             with parallel_config(backend="dask"):
@@ -263,8 +445,10 @@ def _backend(name: str, jobs: int, scheduler: str | None):
 
 def run_sweep(plan, output: Path, jobs: int, rerun_failed: bool = False, force: bool = False,
               progress: bool = True, batch: int = 8, backend: str = "loky",
-              scheduler: str | None = None) -> SweepSummary:
-    """Run every point of ``plan`` not yet stored and keep ``output`` up to date."""
+              scheduler: str | None = None, point_timeout_s: float | None = None) -> SweepSummary:
+    """Run every point of ``plan`` not yet stored and keep ``output`` up to date; a point
+    running longer than ``point_timeout_s`` [s] is stored as failed. Ctrl-C (SIGINT) stops
+    the sweep cleanly: the summary says ``interrupted`` (see the module docstring)."""
     from joblib import Parallel, delayed
     from tqdm import tqdm
 
@@ -283,27 +467,40 @@ def run_sweep(plan, output: Path, jobs: int, rerun_failed: bool = False, force: 
         counts: dict[str, int] = {}
         interrupted = False
         if todo:
-            warmup()                      # compile once here: the workers load the cache
-            _prepare_data(plan.loaded, todo)
-            bar = tqdm(total=len(todo), unit="point", disable=not progress, dynamic_ncols=True)
-            done_since_write = 0
+            bar = None
             try:
+                warmup()                  # compile once here: the workers load the cache
+                _prepare_data(plan.loaded, todo)
+                bar = tqdm(total=len(todo), unit="point", disable=not progress,
+                           dynamic_ncols=True)
+                done_since_write = 0
                 with _backend(backend, jobs, scheduler) as options:
                     runner = Parallel(return_as="generator_unordered", **options)
-                    for record in runner(delayed(_work)(plan.loaded, p, str(directory))
-                                         for p in todo):
-                        counts[record["status"]] = counts.get(record["status"], 0) + 1
-                        bar.update(1)
-                        bar.set_postfix(squeal=counts.get("squeal", 0),
-                                        failed=counts.get("failed", 0))
-                        done_since_write += 1
-                        if done_since_write >= batch:
-                            write_results(output, plan, read_point_files(directory), wanted)
-                            done_since_write = 0
+                    tasks = (delayed(_work)(plan.loaded, p, str(directory), point_timeout_s,
+                                            os.getpid()) for p in todo)
+                    with _sigint_ignored():     # the workers start now: they inherit it
+                        results = runner(tasks)
+                    try:
+                        for record in results:
+                            counts[record["status"]] = counts.get(record["status"], 0) + 1
+                            bar.update(1)
+                            bar.set_postfix(squeal=counts.get("squeal", 0),
+                                            failed=counts.get("failed", 0))
+                            done_since_write += 1
+                            if done_since_write >= batch:
+                                write_results(output, plan, read_point_files(directory), wanted)
+                                done_since_write = 0
+                    finally:
+                        with _sigint_ignored():
+                            results.close()     # on an interrupt: stops the workers
             except KeyboardInterrupt:
                 interrupted = True
             finally:
-                bar.close()
-        write_results(output, plan, read_point_files(directory), wanted)
+                if bar is not None:
+                    bar.close()
+        with _sigint_ignored():         # a second Ctrl-C must not lose the results file
+            records = read_point_files(directory)
+            write_results(output, plan, records, wanted)
     return SweepSummary(len(plan.points), skipped, sum(counts.values()), counts,
-                        time.perf_counter() - start, interrupted)
+                        time.perf_counter() - start, interrupted,
+                        sum(1 for p in plan.points if p.point_id in records))

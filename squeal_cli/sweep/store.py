@@ -7,13 +7,20 @@ versions as root attributes::
     /points   point_id, index, one column per sweep axis (file units, named by the axis)
     /cea      point_id, rank (0 = least stable), freq_hz [Hz], real_per_s [1/s],
               damping_ratio [-], label (dominant wheel mode)
+    /td       point_id, status, frequency, levels, growth rate (sweeps)
 
-Written to a temporary file and renamed, so a crash never leaves half a file. The sweep
-engine will extend this (time-domain table, traces, resume).
+Each table is also a netCDF-4 group: its row number ``row`` (0 .. n-1) is an HDF5
+dimension scale attached to every column, so ``xarray.open_dataset(path, group="points",
+engine="h5netcdf")`` reads it as variables along the dimension ``row`` (no phony
+dimensions); strings are variable-length UTF-8. With plain h5py or pandas ``row`` is just
+one more column of the same length.
+
+Written to a temporary file and renamed, so a crash never leaves half a file.
 """
 
 from __future__ import annotations
 
+import json
 from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
@@ -22,6 +29,8 @@ import h5py
 import numpy as np
 
 SCHEMA_VERSION = 1
+TABLES = ("points", "cea", "td")
+ROW = "row"                 # the dimension (scale) of every table column
 
 
 def _versions() -> dict[str, str]:
@@ -50,6 +59,7 @@ def _case_and_axes(f: h5py.File, plan, point_ids: list[str], overrides: list[dic
     from squeal_cli.units import split_unit
     f.attrs["case_file"] = plan.loaded.path
     f.attrs["case_text"] = Path(plan.loaded.path).read_text(encoding="utf-8")
+    f.attrs["set_overrides"] = json.dumps(list(plan.loaded.sets))    # --set, as typed
     for name, version in _versions().items():
         f.attrs[f"version_{name}"] = version
     points = f.create_group("points")
@@ -72,6 +82,26 @@ def _cea_group(f: h5py.File, rows: list[tuple]) -> None:
         _column(cea, key, [_number(v) for v in values] if measured else values, units)
 
 
+def _tables_as_netcdf(f: h5py.File) -> None:
+    """Give each table group its dimension: a ``row`` scale (0 .. n-1, named for netCDF-4)
+    attached to every column, so that xarray (h5netcdf) reads the group as a dataset."""
+    for name in TABLES:
+        if name not in f:
+            continue
+        group = f[name]
+        columns = [ds for ds in group.values() if isinstance(ds, h5py.Dataset)]
+        lengths = {len(ds) for ds in columns}
+        if len(lengths) > 1:
+            raise AssertionError(f"/{name}: columns of different lengths {sorted(lengths)}")
+        row = group.create_dataset(ROW, data=np.arange(lengths.pop() if lengths else 0,
+                                                       dtype=np.int64),
+                                   maxshape=(None,), chunks=True)
+        row.attrs["units"] = "1"
+        row.make_scale(ROW)
+        for ds in columns:
+            ds.dims[0].attach_scale(row)
+
+
 def _column(group: h5py.Group, name: str, values, units: str) -> None:
     data = np.asarray(values)
     if data.dtype.kind in "UO" or (data.size == 0 and units == ""):
@@ -88,11 +118,13 @@ def write_cea_results(path: str | Path, plan, results) -> None:
         _column(points, "index", [p.index for p, _ in results], "1")
         _cea_group(f, [(p.point_id, rank, e.freq_hz, e.growth_rate, e.damping_ratio, e.label)
                        for p, r in results for rank, e in enumerate(r.eigenvalues)])
+        _tables_as_netcdf(f)
 
 
 def write_trace(path: str | Path, point, trace, summary: dict) -> None:
-    """One point's decimated traces: /trace/<name> datasets with units, and the
-    verdict as root attributes."""
+    """One point's decimated traces: /trace/<name> datasets with units, the full-rate
+    channels the case keeps in /trace/full_rate/<channel>, and the verdict as root
+    attributes."""
     path = Path(path)
     with _written(path) as f:
         f.attrs["point_id"] = point.point_id
@@ -112,6 +144,9 @@ def write_trace(path: str | Path, point, trace, summary: dict) -> None:
         for name, (data, units) in columns.items():
             ds = g.create_dataset(name, data=np.asarray(data))
             ds.attrs["units"] = units
+        if trace.full_rate:
+            from squeal_cli.sweep.runner import TRACE_FIELDS
+            _full_rate_group(g, trace.full_rate, TRACE_FIELDS)
 
 
 _POINT_COLUMNS = {                          # record key -> (dataset name, units)
@@ -121,6 +156,7 @@ _POINT_COLUMNS = {                          # record key -> (dataset name, units
     "mu0_substituted": ("mu0_substituted", "1"), "contact_points": ("contact_points", "1"),
     "normal_load_I_kN": ("normal_load_I_kN", "kN"), "normal_load_II_kN": ("normal_load_II_kN", "kN"),
     "lateral_position_I_mm": ("lateral_position_I_mm", "mm"),
+    "angle_of_attack_deg": ("angle_of_attack_deg", "deg"),
 }
 _TD_COLUMNS = {
     "status": "", "freq_hz": "Hz", "growth_rate_per_s": "1/s", "axial_rms_m_s": "m/s",
@@ -139,9 +175,11 @@ def write_results(path: str | Path, plan, records: dict, wanted: set | None = No
 
         /points  point_id, the sweep axes (file units), index, count, status, reason, wall_s,
                  steady_state_entry, table_mu0, mu0_substituted, contact_points,
-                 normal_load_I_kN, normal_load_II_kN, lateral_position_I_mm
+                 normal_load_I_kN, normal_load_II_kN, lateral_position_I_mm,
+                 angle_of_attack_deg (of the steady-state entry; NaN without one)
         /cea     point_id, rank, freq_hz, real_per_s, damping_ratio, label
         /td      point_id, status, freq_hz, growth_rate_per_s, axial/radial rms, peak, dB, ...
+        (and in each of the three, the dimension scale ``row``)
         /traces/<point_id>/  the decimated traces of the points the case keeps
                  (output.traces: squeal or all): time, wheel/rail velocity, axial, radial,
                  contact forces, creepages, penetration
@@ -173,10 +211,11 @@ def write_results(path: str | Path, plan, records: dict, wanted: set | None = No
         for key, units in _TD_COLUMNS.items():
             values = [r["td"].get(key) for r in td_rows]
             _column(td, key, values if key == "status" else [_number(v) for v in values], units)
+        _tables_as_netcdf(f)
 
 
 def _write_traces(f: h5py.File, path: Path, rows: list[dict]) -> None:
-    from squeal_cli.sweep.runner import TRACE_FIELDS, point_dir
+    from squeal_cli.sweep.runner import FULL_RATE, TRACE_FIELDS, point_dir
     directory = point_dir(path)
     group = None
     for record in rows:
@@ -189,6 +228,18 @@ def _write_traces(f: h5py.File, path: Path, rows: list[dict]) -> None:
             for field, units in TRACE_FIELDS.items():
                 ds = g.create_dataset(field, data=data[field], compression="gzip")
                 ds.attrs["units"] = units
+            full = {k.partition(".")[2]: data[k] for k in data.files
+                    if k.startswith(FULL_RATE + ".")}
+            if full:
+                _full_rate_group(g, full, TRACE_FIELDS)
+
+
+def _full_rate_group(parent: h5py.Group, channels: dict, units: dict) -> None:
+    """``<parent>/full_rate/``: time and the channels kept at every time step."""
+    g = parent.create_group("full_rate")
+    for name, data in channels.items():
+        ds = g.create_dataset(name, data=np.asarray(data), compression="gzip")
+        ds.attrs["units"] = units[name]
 
 
 def read_tables(path: str | Path) -> tuple[dict, dict, dict, list[str]]:
@@ -224,8 +275,10 @@ def read_tables(path: str | Path) -> tuple[dict, dict, dict, list[str]]:
 
 def read_trace(path: str | Path, point_id: str) -> dict[str, np.ndarray] | None:
     """The stored traces of one point (``/traces/<point_id>``: time, axial, radial,
-    wheel_velocity, rail_velocity, ... in SI), or None when none is stored."""
+    wheel_velocity, rail_velocity, ... in SI; ``full_rate``: {channel: array} when the
+    case kept full-rate channels), or None when none is stored."""
     with h5py.File(Path(path), "r") as f:
         if "traces" not in f or point_id not in f["traces"]:
             return None
-        return {name: ds[()] for name, ds in f["traces"][point_id].items()}
+        return {name: ({k: v[()] for k, v in item.items()} if isinstance(item, h5py.Group)
+                       else item[()]) for name, item in f["traces"][point_id].items()}
