@@ -84,8 +84,12 @@ class Document:
 
 def parse_scalar_text(text: str) -> object:
     """Read a command-line value (``--set key=1e-3``) the way a plain scalar of a case
-    file is read."""
-    return resolve_plain(text.strip())
+    file is read; ``[a, b]`` is a list of such scalars (``--set key=[creepage, penetration]``)."""
+    text = text.strip()
+    if text.startswith("[") and text.endswith("]"):
+        inner = text[1:-1].strip()
+        return [resolve_plain(item.strip()) for item in inner.split(",")] if inner else []
+    return resolve_plain(text)
 
 
 class _Builder:

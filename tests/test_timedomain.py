@@ -113,6 +113,39 @@ def test_simulate_command_json_trace_and_plot(tmp_path):
     assert result.exit_code == 2 and "choose one with --point" in result.output
 
 
+def test_full_rate_channels_hold_every_step_of_the_decimated_trace(tmp_path):
+    sets = {"analysis.time_domain.duration_s": (0.02, "0.02")}
+    p, model = point("paper_case_b.yaml", 100, sets)           # two contact points
+    plain = simulate(model, p.case)
+    td = p.case.analysis.time_domain
+    full_case = p.case.model_copy(update={"analysis": p.case.analysis.model_copy(update={
+        "time_domain": td.model_copy(update={"full_rate_channels": ["creepage", "normal_force"]})})})
+    full = simulate(model, full_case)
+    assert set(full.full_rate) == {"time", "creepage", "normal_force"} and not plain.full_rate
+    assert len(full.full_rate["time"]) == full.steps == 4000        # after each step
+    np.testing.assert_allclose(full.full_rate["time"], td.dt_s * np.arange(1, 4001), rtol=1e-9)
+    for name in ("creepage", "normal_force"):
+        assert full.full_rate[name].shape[1] == 2
+        np.testing.assert_array_equal(full.full_rate[name][::td.decimation], getattr(plain, name))
+    np.testing.assert_array_equal(full.wheel_velocity_all, plain.wheel_velocity_all)
+    # through the command: --set takes the list, the trace file has them with units
+    out = tmp_path / "t.h5"
+    result = CliRunner().invoke(main, ["simulate", str(CASES / "paper_case_b.yaml"), "--point",
+                                       "100", "--set", "analysis.time_domain.duration_s=0.02",
+                                       "--set", "analysis.time_domain.full_rate_channels=[penetration]",
+                                       "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    import h5py
+    with h5py.File(out) as f:
+        g = f["trace"]["full_rate"]
+        assert set(g) == {"time", "penetration"} and g["penetration"].attrs["units"] == "m"
+        assert g["penetration"].shape == (4000, 2)
+        np.testing.assert_array_equal(g["penetration"][::td.decimation], f["trace"]["penetration"])
+    bad = CliRunner().invoke(main, ["simulate", str(CASES / "paper_case_b.yaml"), "--point", "100",
+                                    "--set", "analysis.time_domain.full_rate_channels=[speed]"])
+    assert bad.exit_code == 2 and "full_rate_channels" in bad.output
+
+
 @pytest.mark.slow
 def test_halving_the_time_step_changes_the_limit_cycle_little():
     p, model = point("paper_case_a.yaml", 16)

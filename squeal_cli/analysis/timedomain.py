@@ -14,7 +14,7 @@ longitudinal 1, lateral (transverse) 2, vertical (normal) 3.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -50,6 +50,9 @@ class Trace:
     dt: float
     wall_s: float
     warning: str | None = None
+    # channels kept at every time step (analysis.time_domain.full_rate_channels):
+    # "time" and each channel by the name of its decimated field, e.g. "wheel_velocity_all"
+    full_rate: dict = field(default_factory=dict)
 
     @property
     def axial(self) -> np.ndarray:
@@ -178,26 +181,42 @@ def simulate(point: PointModel, case, duration: float | None = None,
                         0.0 if p.shape == "half-sine" else 1.0])
     total = td.duration_s if duration is None else duration
     n_steps = int(round(total / td.dt_s))
-    n_out = n_steps // td.decimation + 1
+    full_rate = tuple(td.full_rate_channels)
+    every = 1 if full_rate else td.decimation     # full rate: decimate afterwards, identically
+    n_out = n_steps // every + 1
     traces = np.full((n_out, 1 + 12 * nc), np.nan)
     start = time.perf_counter()
     if td.integrator == "exact-modal":
         Phi, G0, G1 = modal_discretisation(omega, zeta, td.dt_s)
         status, steps = kernel.integrate_exact_modal(Phi, G0, G1, Crel, Cw_out, Cr_out, contact,
                                                      law, friction, packed, spec, traction, slip,
-                                                     memory, td.dt_s, n_steps, td.decimation,
+                                                     memory, td.dt_s, n_steps, every,
                                                      perturb, 10.0, traces)
     else:
         status, steps = kernel.integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction,
                                          packed, spec, traction, slip, memory, td.dt_s, n_steps,
-                                         td.decimation, perturb, td.contact_update == "step", 10.0,
-                                         traces)
+                                         every, perturb, td.contact_update == "step", 10.0, traces)
     wall = time.perf_counter() - start
     kept = traces[~np.isnan(traces[:, 0])]
-    wheel = kept[:, 1:1 + 3 * nc].reshape(len(kept), nc, 3)
-    rail = kept[:, 1 + 3 * nc:1 + 6 * nc].reshape(len(kept), nc, 3)
-    per = kept[:, 1 + 6 * nc:].reshape(len(kept), nc, 6)
-    forces = np.stack([per[:, :, 4], per[:, :, 5], per[:, :, 0]], axis=2)
+    channels = _channels(kept, nc)
     warning = rk4_step_warning(point, td.dt_s) if td.integrator == "rk4" else None
-    return Trace(kept[:, 0], wheel[:, 0], rail[:, 0], per[:, :, 0], per[:, :, 1:3], per[:, :, 3],
-                 forces, wheel, rail, int(status), int(steps), td.dt_s, wall, warning)
+    full = {}
+    if full_rate:
+        full = {"time": kept[:, 0], **{name: channels[name] for name in full_rate}}
+        kept = kept[::td.decimation]
+        channels = _channels(kept, nc)
+    c = channels
+    return Trace(kept[:, 0], c["wheel_velocity_all"][:, 0], c["rail_velocity_all"][:, 0],
+                 c["normal_force"], c["creepage"], c["penetration"], c["contact_force"],
+                 c["wheel_velocity_all"], c["rail_velocity_all"], int(status), int(steps),
+                 td.dt_s, wall, warning, full)
+
+
+def _channels(rows: np.ndarray, nc: int) -> dict[str, np.ndarray]:
+    """The kernel's trace rows split into named channels (see Trace)."""
+    n = len(rows)
+    per = rows[:, 1 + 6 * nc:].reshape(n, nc, 6)   # F3, creepages (2), penetration, F1, F2
+    return {"wheel_velocity_all": rows[:, 1:1 + 3 * nc].reshape(n, nc, 3),
+            "rail_velocity_all": rows[:, 1 + 3 * nc:1 + 6 * nc].reshape(n, nc, 3),
+            "normal_force": per[:, :, 0], "creepage": per[:, :, 1:3], "penetration": per[:, :, 3],
+            "contact_force": np.stack([per[:, :, 4], per[:, :, 5], per[:, :, 0]], axis=2)}
