@@ -1,9 +1,12 @@
 """What a time trace says: stable, squeal or diverged; frequency, level, growth.
 
 * status: ``diverged`` when the integrator stopped (NaN, runaway, permanent loss of
-  contact); ``stable`` when the wheel vibration after the perturbation decays (it has not
-  grown: the RMS of the last tenth of the record below 1.5 times the RMS just after the
-  perturbation, and its envelope falls over the second half); ``squeal`` otherwise. A
+  contact); ``stable`` when the wheel vibration after the perturbation has not grown: the
+  RMS of the last tenth of the record below 1.5 times the RMS just after the
+  perturbation, and its envelope over the second half falls or grows by less than 50 %
+  (growth slower than about ln 1.5 per record, 0.8 1/s in 0.5 s, is not resolved, and a
+  steady forced response, e.g. to transient FASTSIM's lattice ripple at V0 / spacing, is
+  not squeal); ``squeal`` otherwise. A
   squeal is a "limit cycle" only when the last quarter is steady (window RMS within 20 %)
   and the late envelope trend is below a tenth of the growth rate; otherwise "growing".
 * frequency: Hann-windowed FFT of the last quarter of the record with parabolic
@@ -32,6 +35,7 @@ from scipy.signal import hilbert, spectrogram
 from squeal_cli.analysis.timedomain import REASONS, Trace
 
 REFERENCE_VELOCITY = 1e-6      # [m/s], dB reference (paper Figs. 9, 20)
+GROWN = 1.5                    # level ratio that counts as growth (module docstring)
 
 
 @dataclass(frozen=True)
@@ -101,8 +105,10 @@ def analyse(trace: Trace, V0: float, perturbation_end: float) -> LimitCycle:
     late = _late_trend(t, main)
     if trace.status_code != 0:
         status, reason = "diverged", REASONS.get(trace.status_code, "integration stopped")
-    elif last_rms < 1.5 * early_rms and late < 0:
-        status, reason = "stable", "the vibration after the perturbation decays"
+    elif last_rms < GROWN * early_rms and late < np.log(GROWN) / (0.5 * (t[-1] - t[0])):
+        status = "stable"
+        reason = ("the vibration after the perturbation decays" if late < 0 else
+                  "no growth: the vibration stays below its level after the perturbation")
     else:
         status = "squeal"
         windows = np.array_split(main[quarter], 4)
