@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 DEFAULT_CASE ?= configs/cases/paper_case_a.yaml
-DEMO_SWEEP ?= configs/smoke.yaml
+DEMO_SWEEP ?= configs/demo.yaml
 
 .PHONY: demo test paper clean
 
@@ -29,7 +29,7 @@ test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest
 
 # The paper's study (Section 4, Table 1 cases a, b, c) on the default wheel and track, the
-# same cases with constant friction, and the wheel-damping sensitivity sweep; results in
+# same cases with constant friction, and wheel-damping sensitivity sweeps; results in
 # study/paper/results (not committed), reports and findings in study/paper (committed).
 PAPER := study/paper
 PAPER_SWEEP = $(BIN)/squeal sweep --quiet
@@ -39,12 +39,16 @@ paper: $(VENV)/.installed
 	  $(PAPER_SWEEP) configs/cases/paper_case_$$c.yaml -o $(PAPER)/results/case_$$c.h5 || exit 1; \
 	  $(BIN)/squeal report $(PAPER)/results/case_$$c.h5 -o $(PAPER)/case_$$c --csv || exit 1; \
 	done
-	for c in a b; do \
+	for c in a b c; do \
 	  $(PAPER_SWEEP) configs/cases/paper_case_$$c.yaml --set friction.law=constant \
 	    -o $(PAPER)/results/case_$${c}_constant.h5 || exit 1; \
 	  $(BIN)/squeal report $(PAPER)/results/case_$${c}_constant.h5 -o $(PAPER)/case_$${c}_constant \
 	    --loudest 1 || exit 1; \
 	done
+	$(PAPER_SWEEP) configs/cases/paper_case_a.yaml --set wheel.damping_ratio=0.01 \
+	  -o $(PAPER)/results/case_a_damped.h5 || exit 1
+	$(PAPER_SWEEP) configs/cases/paper_case_c.yaml --set track.gauge_mm=1447 \
+	  --set wheel.damping_ratio=0.015 -o $(PAPER)/results/case_c_damped.h5 || exit 1
 	$(BIN)/python scripts/paper_findings.py $(PAPER)/results > $(PAPER)/findings.md
 	@echo "findings: $(PAPER)/findings.md; reports: $(PAPER)/case_*/index.html"
 

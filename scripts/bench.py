@@ -239,36 +239,59 @@ def bench_td():
               f"exact-modal {exact:.2f}: {exact / scipy_rate:.0f} times")
 
 
+def _worker_start(run_id):
+    """In a fresh pool worker: import what a point needs and load the compiled kernels."""
+    t0 = time.perf_counter()
+    import squeal_cli.analysis.cea  # noqa: F401
+    import squeal_cli.analysis.timedomain  # noqa: F401
+    from squeal_cli.sweep.runner import warmup
+    warmup()
+    return time.perf_counter() - t0
+
+
 def bench_sweep():
     """Wall time of the paper's full grid (cases a, b, c: 288 points, CEA and 0.4 s of
     simulated time each) on 2 workers, the parallel efficiency 1 -> 2 workers on case (a)'s
-    24 points, and the worker start-up, in one run."""
+    24 points, and the worker start-up, in one run. The wheel modes and rail fits are
+    computed (or read from the disk cache) first, so that no timed run pays for them."""
     import tempfile
+
+    from joblib import Parallel, delayed
+    from joblib.externals.loky import get_reusable_executor
 
     from squeal_cli.config import load_case
     from squeal_cli.plan import build_plan
-    from squeal_cli.sweep.runner import run_sweep, warmup
+    from squeal_cli.sweep.runner import _prepare_data, run_sweep, warmup
     root = Path(__file__).resolve().parent.parent / "configs" / "cases"
     sets = {"analysis.time_domain.duration_s": (0.4, "0.4")}
+    plans = {name: build_plan(load_case(root / f"paper_case_{name}.yaml", sets)) for name in "abc"}
+    start = time.perf_counter()
+    warmup()
+    print(f"kernel warm-up (cache load) in the parent: {time.perf_counter() - start:.2f} s")
+    start = time.perf_counter()
+    for plan in plans.values():
+        _prepare_data(plan.loaded, plan.points)
+    print(f"wheel modes and rail fits (disk cache): {time.perf_counter() - start:.2f} s")
+    get_reusable_executor().shutdown(wait=True)
+    start = time.perf_counter()
+    inside = Parallel(n_jobs=2, backend="loky")(delayed(_worker_start)(i) for i in range(2))
+    print(f"worker start-up: 2 fresh workers ready in {time.perf_counter() - start:.2f} s "
+          f"(imports + kernel load inside a worker: {max(inside):.2f} s)")
     with tempfile.TemporaryDirectory() as tmp:
-        start = time.perf_counter()
-        warmup()
-        print(f"kernel warm-up (cache load) in the parent: {time.perf_counter() - start:.2f} s")
-        plan_a = build_plan(load_case(root / "paper_case_a.yaml", sets))
         walls = {}
         for jobs in (1, 2):
-            s = run_sweep(plan_a, Path(tmp) / f"a{jobs}.h5", jobs, progress=False)
+            s = run_sweep(plans["a"], Path(tmp) / f"a{jobs}.h5", jobs, progress=False)
             walls[jobs] = s.wall_s
             print(f"case a, 24 points, {jobs} worker(s): {s.wall_s:.1f} s")
         print(f"parallel efficiency 1 -> 2 workers: {walls[1] / (2 * walls[2]) * 100:.0f} %")
         total = 0.0
-        for name in ("paper_case_a.yaml", "paper_case_b.yaml", "paper_case_c.yaml"):
-            plan = build_plan(load_case(root / name, sets))
+        for name, plan in plans.items():
             s = run_sweep(plan, Path(tmp) / f"full_{name}.h5", 2, progress=False)
             total += s.wall_s
-            print(f"{name}: {len(plan.points)} points in {s.wall_s:.1f} s on 2 workers "
+            print(f"case {name}: {len(plan.points)} points in {s.wall_s:.1f} s on 2 workers "
                   f"({', '.join(f'{v} {k}' for k, v in sorted(s.counts.items()))})")
-        print(f"full paper grid (288 points): {total:.0f} s on 2 workers")
+        print(f"full paper grid ({sum(len(p.points) for p in plans.values())} points): "
+              f"{total:.0f} s on 2 workers")
 
 
 BENCHMARKS = {"contact": bench_contact, "cea": bench_cea, "td": bench_td, "sweep": bench_sweep}

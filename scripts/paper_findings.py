@@ -3,8 +3,9 @@
     python scripts/paper_findings.py study/paper/results > study/paper/findings.md
 
 Reads case_a.h5, case_b.h5, case_c.h5 (the paper's Table 1 cases) and, when present,
-case_a_constant.h5 / case_b_constant.h5 (the same cases with constant friction) and
-case_a_damped.h5 (the sensitivity sweep on wheel damping), and prints one Markdown section
+case_a_constant.h5 / case_b_constant.h5 / case_c_constant.h5 (the same cases with
+constant friction), case_a_damped.h5 and case_c_damped.h5 (sensitivity sweeps on the
+wheel's modal damping), and prints one Markdown section
 per finding of the paper's Section 4 and 5 with what this model gives.
 """
 
@@ -124,11 +125,20 @@ def case_section(title: str, results, rows: str, cols: str, level_by: list[str])
 
 def constant_section(title: str, falling, constant) -> str:
     def count(r):
-        return f"{int(r.points['squeals'].astype(bool).sum())} of {len(r.points)} squeal"
+        pts = r.points
+        squeals = pts["squeals"].astype(bool)
+        text = f"{int(squeals.sum())} of {len(pts)} squeal"
+        if pts["contact_points"].nunique() > 1:
+            text += " (" + ", ".join(
+                f"{int(squeals[pts['contact_points'] == n].sum())} of "
+                f"{int((pts['contact_points'] == n).sum())} with {n} contact point{'s' * (n > 1)}"
+                for n in sorted(pts["contact_points"].unique())) + ")"
+        return text
+    squealing = constant.points[constant.points["squeals"].astype(bool)]
     return "\n".join([f"## {title}", "",
                       f"- falling friction (the case as in the paper): {count(falling)}",
                       f"- constant friction (friction.law: constant): {count(constant)}; "
-                      f"frequencies {_clusters(constant.points)}", ""])
+                      f"frequencies {_clusters(squealing) if len(squealing) else 'none'}", ""])
 
 
 def main(directory: str) -> None:
@@ -144,7 +154,7 @@ def main(directory: str) -> None:
     if c is not None:
         out.append(case_section("Case c: outer wheel, tread + flange (gauges 1445-1450 mm)", c,
                                 YW, MU, [MU, GAUGE]))
-    for name, falling in (("a", a), ("b", b)):
+    for name, falling in (("a", a), ("b", b), ("c", c)):
         constant = _load(d, f"case_{name}_constant")
         if falling is not None and constant is not None:
             out.append(constant_section(f"Case {name} with constant friction", falling, constant))
@@ -152,6 +162,10 @@ def main(directory: str) -> None:
     if damped is not None:
         out.append(case_section("Case a with wheel damping ratio 0.01 (sensitivity)", damped,
                                 MU, YW, [MU]))
+    damped = _load(d, "case_c_damped")
+    if damped is not None:
+        out.append(case_section("Case c at gauge 1447 mm with wheel damping ratio 0.015 "
+                                "(sensitivity)", damped, MU, YW, [MU]))
     print("\n".join(out))
 
 
