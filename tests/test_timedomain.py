@@ -56,16 +56,52 @@ def test_kernel_matches_the_numpy_twin():
                                rtol=1e-6)
 
 
-@pytest.mark.parametrize("case_file, index, scale", [("paper_case_a.yaml", 16, 0.01),
-                                                     ("paper_case_b.yaml", 100, 1.0)])
-def test_linear_growth_and_frequency_match_the_cea(case_file, index, scale):
-    p, model = point(case_file, index)
-    cea = complex_eigenvalue_analysis(model, "polach").eigenvalues[0]
+@pytest.mark.parametrize("case_file, index, scale, law", [
+    ("paper_case_a.yaml", 16, 0.01, "polach"), ("paper_case_b.yaml", 100, 1.0, "polach"),
+    ("paper_case_a.yaml", 16, 0.01, "fastsim-transient"),
+    ("paper_case_b.yaml", 100, 1.0, "fastsim-transient")])
+def test_linear_growth_and_frequency_match_the_cea(case_file, index, scale, law):
+    """Transient FASTSIM against the CEA of steady FASTSIM (its limit at constant
+    creepage): case b at 5e-6 s grew 17 % too fast with the force held over the step."""
+    p, model = point(case_file, index, {"creep_force.law": (law, law)})
+    cea = complex_eigenvalue_analysis(model, law).eigenvalues[0]
     trace = simulate(model, p.case, duration=0.25 if scale == 1.0 else 0.15, perturbation_scale=scale)
     result = analyse(trace, model.V0, 0.001)
     assert result.status == "squeal"
     assert result.freq_hz == pytest.approx(cea.freq_hz, rel=0.01)
     assert result.growth_rate_per_s == pytest.approx(cea.growth_rate, rel=0.05)
+
+
+def test_transient_kernel_matches_the_numpy_twin():
+    """RK4 with transient FASTSIM on the two-contact case b: the memory advanced once per
+    step from the mid-step creepage with the bound at the step's end, the creep forces
+    F_n, (F_n + F_n+1) / 2, F_n+1 over the stages, as the twin writes it out."""
+    import squeal_cli.analysis.timedomain as td
+    from tests.reference.timedomain_numpy import rk4_transient
+    law = "fastsim-transient"
+    p, model = point("paper_case_b.yaml", 100, {"creep_force.law": (law, law)})
+    captured = {}
+    original = td.kernel.integrate
+
+    def spy(*args):                    # the kernel advances the patch memory in place
+        captured["args"] = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
+        return original(*args)
+    td.kernel.integrate = spy
+    try:
+        trace = simulate(model, p.case, duration=400 * p.case.analysis.time_domain.dt_s)
+    finally:
+        td.kernel.integrate = original
+    (omega, zeta, Crel, Cw, Cr, contact, law_rows, friction, grid, spec, traction, slip, memory,
+     dt, n_steps, decimation, perturb, per_step, runaway, traces) = captured["args"]
+    qd, forces = rk4_transient(omega, zeta, Crel, contact, law_rows[:, 1:], friction, spec,
+                               traction, slip, memory, dt, n_steps, perturb)
+    wheel = (Cw @ qd.T).T[::decimation]
+    np.testing.assert_allclose(trace.wheel_velocity_all.reshape(len(wheel), -1), wheel,
+                               rtol=1e-9, atol=1e-15)
+    dynamic = forces[::decimation] - contact[:, 8:10]
+    assert np.abs(dynamic).max() > 10.0                       # the perturbation moved them
+    np.testing.assert_allclose(trace.contact_force[:, :, :2] - contact[:, 8:10], dynamic,
+                               rtol=1e-7, atol=1e-6)
 
 
 def test_a_point_the_cea_calls_stable_decays():
@@ -157,11 +193,31 @@ def test_halving_the_time_step_changes_the_limit_cycle_little():
     assert fine.axial_rms_m_s == pytest.approx(coarse.axial_rms_m_s, rel=0.02)
 
 
+@pytest.mark.parametrize("integrator", ["rk4", "exact-modal"])
+def test_halving_the_time_step_changes_the_transient_limit_cycle_little(integrator):
+    """Transient FASTSIM, advanced once per step with the mid-step creepage and the bound
+    at the step's end, is second order in dt: on case b at the paper's 5e-6 s, dt / 2
+    changes the frequency by < 0.2 % and the levels by < 2 % (measured 0.005 % and 0.2 %;
+    with the force held over the step 0.05 % and 3.5 %)."""
+    def run(dt):
+        p, model = point("paper_case_b.yaml", 100, {
+            "creep_force.law": ("fastsim-transient", "fastsim-transient"),
+            "analysis.time_domain.integrator": (integrator, integrator),
+            "analysis.time_domain.dt_s": (dt, str(dt))})
+        return analyse(simulate(model, p.case, duration=0.3), model.V0, 0.001)
+    coarse, fine = run(5e-6), run(2.5e-6)
+    assert coarse.status == fine.status == "squeal"
+    assert fine.freq_hz == pytest.approx(coarse.freq_hz, rel=0.002)
+    assert fine.axial_rms_m_s == pytest.approx(coarse.axial_rms_m_s, rel=0.02)
+    assert fine.radial_rms_m_s == pytest.approx(coarse.radial_rms_m_s, rel=0.02)
+
+
 @pytest.mark.parametrize("case_file, index, reference_dt", [("paper_case_a.yaml", 16, 5e-6),
                                                            ("paper_case_b.yaml", 100, 2.5e-6)])
 def test_exact_modal_reproduces_the_rk4_limit_cycle(case_file, index, reference_dt):
-    """Frequency within 0.5 %, amplitude within 1 % of RK4. On case b RK4 needs dt/2 to
-    converge (at 5e-6 s its radial amplitude is 27 % low); exact-modal at 5e-6 s does not."""
+    """Frequency within 0.5 %, amplitude within 1 % of RK4 (on case b RK4 at dt/2: with the
+    unbounded rail fit its radial amplitude was 27 % low at 5e-6 s; now dt and dt/2 agree
+    to four digits)."""
     def run(integrator, dt):
         p, model = point(case_file, index, {"analysis.time_domain.integrator": (integrator, integrator),
                                             "analysis.time_domain.dt_s": (dt, str(dt))})
@@ -258,12 +314,24 @@ def test_limit_cycle_analysis_of_a_very_short_trace_does_not_crash():
 
 
 def test_rk4_step_warning():
-    """The paper's 5e-6 s is beyond RK4's stability limit once the contact sticks (the
-    stiff creep slope); a small enough step is not."""
+    """With the contact stuck, Kalker's creep slopes as a damper put the paper's 5e-6 s
+    beyond RK4's limit on case b (|lambda| dt = 3.9; a small enough step is not), but a
+    run never comes near sticking there (its stiffest linearisation: 0.9) and dt / 2
+    changes its limit cycle in the fifth digit: no warning. At 3e-5 s the run does reach
+    states beyond the limit (and its levels are 8 % low): warned. Transient FASTSIM
+    stuck is a spring (its memory): inside the limit up to about 7e-5 s."""
     from squeal_cli.analysis.timedomain import rk4_step_warning
     p, model = point("paper_case_b.yaml", 100)
     assert "beyond its stability limit" in rk4_step_warning(model, 5e-6)
     assert rk4_step_warning(model, 1e-7) is None
+    assert rk4_step_warning(model, 5e-6, law="fastsim-transient") is None
+    assert "a spring" in rk4_step_warning(model, 1e-4, law="fastsim-transient")
+
+    def run(dt):
+        p, model = point("paper_case_b.yaml", 100, {"analysis.time_domain.dt_s": (dt, str(dt))})
+        return simulate(model, p.case, duration=0.15)
+    assert run(5e-6).warning is None
+    assert "at the stiffest contact state of this run" in run(3e-5).warning
 
 
 def test_transient_kernel_matches_the_numpy_twin_through_loss_of_contact():
@@ -304,3 +372,54 @@ def test_transient_kernel_matches_the_numpy_twin_through_loss_of_contact():
             twin.shift, twin.previous_integral = contact.memory[0], contact.memory[2]
             assert not contact.traction.any() and not contact.slip.any()
     assert lost > 20
+
+
+def test_transient_midpoint_law_matches_the_numpy_twin_through_loss_of_contact():
+    """The memory advanced with the traction rate of the patch at mid-step and the bound
+    of the patch at the step's end (as the time-domain kernels call it), through a patch
+    that shrinks faster than it rolls, collapses and regrows, and a mid-step without
+    contact, as the twin says; with one patch for both it is the held-input law, bit for
+    bit."""
+    from squeal_cli.contact.friction import FrictionLaw
+    from squeal_cli.contact.hertz import shear_modulus
+    from squeal_cli.contact.tangential import ContactPatch, FastsimGrid, TransientFastsim
+    from squeal_cli.kernels.fastsim import fastsim_transient_forces, fastsim_transient_midpoint
+    from tests.reference.timedomain_numpy import TransientMidpointNumpy
+    G, V0, dt = shear_modulus(210e9, 0.28), 10 / 3.6, 2e-5
+    ref = ContactPatch(4.1e-3, 3.2e-3, 25.9e3, G, 0.28)
+    c = ref.coefficients
+    friction = FrictionLaw("falling-local", 0.45, 0.4, 0.6)
+    split, held, same = (TransientFastsim(FastsimGrid(12, 16), friction, V0, ref.a)
+                         for _ in range(3))
+    twin = TransientMidpointNumpy(12, split.traction.shape[1], split.spacing)
+
+    def patch(step):                           # (a, b, F3, xi, eta) at a (half) step
+        if step < 300:                         # the patch shrinks to 0.37 a and regrows
+            load = ref.F3 * (0.525 + 0.475 * math.cos(step / 3))
+        else:                                  # and collapses: loss of contact
+            load = ref.F3 * max(0.0, 1.0 + 1.3 * math.sin(step / 7))
+        s = (load / ref.F3) ** (1 / 3)
+        return ref.a * s, ref.b * s, load, 2e-4 + 1e-3 * math.cos(step / 4), \
+            0.003 + 0.01 * math.sin(step / 5)
+
+    args = (G, c.C11, c.C22, c.C23, 0.5, 2, 0.45, 0.4, 0.6, V0)
+    lost = no_mid = 0
+    for step in range(600):
+        end, mid = patch(step), patch(step - 0.5)
+        lost += end[2] == 0.0
+        no_mid += mid[2] == 0.0 < end[2]
+        got = fastsim_transient_midpoint(*end, *mid, *args, split.grid.yn, False, split.spacing,
+                                         dt, split.traction, split.slip, split.memory)
+        want = twin.step_midpoint(end, mid, *args, dt)
+        assert got == pytest.approx(want, rel=1e-9, abs=1e-6)
+        if end[2] == 0.0:
+            assert not split.traction.any() and not split.slip.any()
+        a, b, F3, xi, eta = end                # one patch for both: the held-input law
+        forces = fastsim_transient_forces(a, b, F3, G, c.C11, c.C22, c.C23, xi, eta,
+                                          *args[4:], held.grid.yn, False, held.spacing, dt,
+                                          held.traction, held.slip, held.memory)
+        again = fastsim_transient_midpoint(*end, *end, *args, same.grid.yn, False,
+                                           same.spacing, dt, same.traction, same.slip,
+                                           same.memory)
+        assert forces == again
+    assert lost > 20 and no_mid > 0

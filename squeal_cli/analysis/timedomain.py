@@ -14,7 +14,7 @@ longitudinal 1, lateral (transverse) 2, vertical (normal) 3.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -65,30 +65,119 @@ class Trace:
         return -self.wheel_velocity[:, 2]
 
 
-RK4_LIMIT = 2.6          # |lambda dt| inside RK4's stability region (2.785 on the real axis)
+RK4_LIMIT = 2.6          # |lambda dt| inside RK4's stability region (2.616 at worst with
+                         # Re <= 0; 2.785 on the real axis, 2.828 on the imaginary axis)
 
 
-def rk4_step_warning(point: PointModel, dt: float) -> str | None:
-    """A warning when dt is beyond RK4's stability limit for the stiffest state of the
-    model: the contact stuck (creep slopes of Kalker's linear theory, G ab C_jj / V0),
-    reached whenever a creepage passes through zero in a cycle. Then RK4 is unstable for
-    a moment in each cycle and the limit-cycle levels come out wrong (20-30 % low on the
-    paper's cases at 5e-6 s)."""
-    from squeal_cli.analysis.cea import ContactLinearisation, feedback_matrix
-    from squeal_cli.contact.kalker import creep_coefficients
-    lins = []
-    for c in point.contacts:
-        k = creep_coefficients(c.at_load.a / c.at_load.b, point.nu)
-        beta = -point.G * c.at_load.a * c.at_load.b * np.diag([k.C11, k.C22]) / point.V0
-        lins.append(ContactLinearisation(np.zeros(2), c.at_load.k_H, np.zeros(2), beta))
-    A, B = point.coupled.matrices()
-    fastest = float(np.max(np.abs(np.linalg.eigvals(A + B @ feedback_matrix(point, lins)))))
+def rk4_step_warning(point: PointModel, dt: float, trace: Trace | None = None,
+                     law: str = "polach", n_strips: int = 25,
+                     bound: str = "elliptic") -> str | None:
+    """A warning when dt is beyond RK4's stability limit (|lambda| dt > RK4_LIMIT) for the
+    stiffest state of the contact the run reaches; law: the case's creep-force law.
+
+    The stiffest state is the contact stuck. For Polach and steady FASTSIM the creep force
+    is then a damper with Kalker's linear creep slopes G ab C_jj / V0 (Eqs. 22-24 with no
+    load coupling): an upper bound, which a run reaches only if a creepage passes close to
+    zero. So when it is exceeded and the trace of the run at dt is given, the warning is
+    decided on the largest |lambda| of A + B Gamma (Eq. 29) linearised as the CEA does
+    (the case's law) at the rows of the trace where each contact was stiffest
+    (``_creep_slope_estimate``). Transient FASTSIM stuck is a spring: a relative
+    displacement u moves the traction of every element in the patch by -u / L_j, so
+    F_j = -pi ab u_j / L_j = -(3 pi / 8) G b C_jj u_j (Kalker's flexibilities), relaxing
+    only as the elements roll out (over about 2a / V0, far beyond a step). On the paper's
+    cases at 5e-6 s: damper bound 2.5 (case a) and 3.9 (case b), reached at most 0.9 in
+    the runs (case b, point 100, Polach); spring 0.18; every limit cycle converged
+    (docs/dynamics.md)."""
+    stuck = _fastest(point, _stuck(point, law))
+    if stuck * dt <= RK4_LIMIT:
+        return None
+    if law == "fastsim-transient" or trace is None:
+        kind = "spring" if law == "fastsim-transient" else "damper"
+        return (f"RK4 time step beyond its stability limit with the contact stuck (a {kind}: "
+                f"|lambda| dt = {stuck * dt:.1f} > {RK4_LIMIT}, an upper bound; certainly safe: "
+                f"{RK4_LIMIT / stuck:.2g} s)")
+    fastest, when = _stiffest_state(point, trace, law, n_strips, bound)
     if fastest * dt <= RK4_LIMIT:
         return None
-    return (f"RK4 time step beyond its stability limit with the contact stuck (|lambda| dt = "
-            f"{fastest * dt:.1f} > {RK4_LIMIT}, an upper bound): limit-cycle levels may be "
-            f"wrong; use integrator exact-modal, or a smaller dt_s (certainly safe: "
-            f"{RK4_LIMIT / fastest:.2g} s)")
+    return (f"RK4 time step beyond its stability limit at the stiffest contact state of this run "
+            f"(|lambda| dt = {fastest * dt:.1f} > {RK4_LIMIT}, linearised at t = {when:.4g} s): "
+            f"limit-cycle levels may be wrong; use integrator exact-modal, or a smaller dt_s "
+            f"(for that state: {RK4_LIMIT / fastest:.2g} s)")
+
+
+def _stuck(point: PointModel, law: str) -> np.ndarray:
+    """Gamma (Eq. 24) of the contacts stuck at their steady load: Hertz's k_H normal, and
+    tangentially Kalker's creep slopes as a damper or, for transient FASTSIM, the stiffness
+    of its memory as a spring (see ``rk4_step_warning``)."""
+    from squeal_cli.contact.kalker import creep_coefficients
+    n = len(point.contacts)
+    beta = np.zeros((3 * n, 3 * n))                  # on the relative velocities
+    alpha = np.zeros((3 * n, 3 * n))                 # on the relative displacements
+    for i, c in enumerate(point.contacts):
+        k = creep_coefficients(c.at_load.a / c.at_load.b, point.nu)
+        for j, C in enumerate((k.C11, k.C22)):
+            if law == "fastsim-transient":
+                alpha[3 * i + j, 3 * i + j] = -3.0 * np.pi / 8.0 * point.G * c.at_load.b * C
+            else:
+                beta[3 * i + j, 3 * i + j] = -point.G * c.at_load.a * c.at_load.b * C / point.V0
+        alpha[3 * i + 2, 3 * i + 2] = -c.at_load.k_H
+    return np.hstack([beta, alpha]) @ point.coupled.relative_output()
+
+
+def _fastest(point: PointModel, feedback) -> float:
+    """The largest |lambda| of A + B Gamma [1/s]; feedback: Gamma, or the contact
+    linearisations to build it from (``analysis.cea.feedback_matrix``)."""
+    from squeal_cli.analysis.cea import feedback_matrix
+    A, B = point.coupled.matrices()
+    Gamma = feedback if isinstance(feedback, np.ndarray) else feedback_matrix(point, feedback)
+    return float(np.max(np.abs(np.linalg.eigvals(A + B @ Gamma))))
+
+
+def _creep_slope_estimate(point: PointModel, trace: Trace) -> np.ndarray:
+    """(t, n_c) estimate of the creep slope of each contact along the run [N s/m]: Kalker's
+    G ab C / V0 of the patch at the traced load (C the larger of C11, C22), times the
+    secant slope of Polach's adhesion curve relative to its initial slope,
+    (eps / (1 + eps^2) + atan eps) / (2 eps) with eps = pi G ab C' |gamma| / (4 mu0 F3)
+    (C' the smaller: the steeper estimate); zero without contact."""
+    from squeal_cli.contact.kalker import creep_coefficients
+    out = np.zeros(trace.normal_force.shape)
+    for i, c in enumerate(point.contacts):
+        k = creep_coefficients(c.at_load.a / c.at_load.b, point.nu)
+        F3 = trace.normal_force[:, i]
+        touching = F3 > 0.0
+        area = c.at_load.a * c.at_load.b * (np.where(touching, F3, 0.0) / c.normal_load) ** (2 / 3)
+        s = np.hypot(trace.creepage[:, i, 0], trace.creepage[:, i, 1])
+        eps = np.pi * point.G * area * min(k.C11, k.C22) * s / (
+            4.0 * point.friction.mu0 * np.where(touching, F3, 1.0))
+        secant = np.ones_like(eps)
+        big = eps > 1e-6
+        e = eps[big]
+        secant[big] = (e / (1.0 + e * e) + np.arctan(e)) / (2.0 * e)
+        out[:, i] = np.where(touching, point.G * area * max(k.C11, k.C22) * secant / point.V0, 0.0)
+    return out
+
+
+def _stiffest_state(point: PointModel, trace: Trace, law: str, n_strips: int,
+                    bound: str) -> tuple[float, float]:
+    """The largest |lambda| [1/s] of the run's linearisations at the trace rows where each
+    contact's creep slope estimate peaks, and the time of the stiffest."""
+    from squeal_cli.analysis.cea import ContactLinearisation, linearise_contact
+    rows = sorted(set(int(r) for r in np.argmax(_creep_slope_estimate(point, trace), axis=0)))
+    fastest, when = 0.0, float(trace.time[0])
+    for row in rows:
+        lins = []
+        for i, c in enumerate(point.contacts):
+            F3 = float(trace.normal_force[row, i])
+            if F3 <= 0.0:
+                lins.append(ContactLinearisation(np.zeros(2), 0.0, np.zeros(2), np.zeros((2, 2))))
+                continue
+            state = replace(c, normal_load=F3, xi=float(trace.creepage[row, i, 0]),
+                            eta=float(trace.creepage[row, i, 1]), at_load=c.hertz.at_load(F3))
+            lins.append(linearise_contact(point, state, law, n_strips, bound))
+        value = _fastest(point, lins)
+        if value > fastest:
+            fastest, when = value, float(trace.time[row])
+    return fastest, when
 
 
 def modal_discretisation(omega: np.ndarray, zeta: np.ndarray, dt: float):
@@ -199,17 +288,22 @@ def simulate(point: PointModel, case, duration: float | None = None,
     wall = time.perf_counter() - start
     kept = traces[~np.isnan(traces[:, 0])]
     channels = _channels(kept, nc)
-    warning = rk4_step_warning(point, td.dt_s) if td.integrator == "rk4" else None
     full = {}
     if full_rate:
         full = {"time": kept[:, 0], **{name: channels[name] for name in full_rate}}
         kept = kept[::td.decimation]
         channels = _channels(kept, nc)
     c = channels
-    return Trace(kept[:, 0], c["wheel_velocity_all"][:, 0], c["rail_velocity_all"][:, 0],
-                 c["normal_force"], c["creepage"], c["penetration"], c["contact_force"],
-                 c["wheel_velocity_all"], c["rail_velocity_all"], int(status), int(steps),
-                 td.dt_s, wall, warning, full)
+    trace = Trace(kept[:, 0], c["wheel_velocity_all"][:, 0], c["rail_velocity_all"][:, 0],
+                  c["normal_force"], c["creepage"], c["penetration"], c["contact_force"],
+                  c["wheel_velocity_all"], c["rail_velocity_all"], int(status), int(steps),
+                  td.dt_s, wall, None, full)
+    if td.integrator == "rk4":              # no rows (stopped at once): the bound alone
+        warning = rk4_step_warning(point, td.dt_s, trace if len(trace.time) else None, law_name,
+                                   cf.n_strips, cf.traction_bound)
+        if warning:
+            trace = replace(trace, warning=warning)
+    return trace
 
 
 def _channels(rows: np.ndarray, nc: int) -> dict[str, np.ndarray]:

@@ -39,7 +39,10 @@ material, there is no advection error: the traction history is exact in time to
 O(dt), for any ratio of V0 dt to the spacing. This is CONTACT's non-steady FASTSIM
 (Vollebregt, CONTACT user guide: rolled distance per step equal to the element size)
 generalised to other ratios. An element straddling the trailing edge keeps its
-traction, bounded at the middle of its part still in contact, so it fades out. Elements
+traction, bounded at the middle of its part still in contact, so it fades out. Over a
+time-varying step, ``fastsim_transient_midpoint`` takes the traction rate from the patch
+at mid-step and the bound from the patch at the step's end: second order in dt (the
+time-domain kernels; with one patch for both it is ``fastsim_transient_forces``). Elements
 entering and leaving make the force ripple at V0 / spacing and above, by about 1e-3 of
 mu F3 in full sliding (falling as 1 / n_elements); linearise with the steady kernel.
 Memory: ``traction`` (ny, n_lattice, 2) [Pa], ``slip`` (ny, n_lattice) [m/s] and
@@ -197,7 +200,26 @@ def fastsim_transient_forces(a, b, F3, G, C11, C22, C23, xi, eta, phi, friction_
 
     Arguments as for ``kernels.fastsim.fastsim_forces``; ``parabolic``: True for the
     parabolic traction bound, else elliptic; spacing [m]: lattice spacing; traction,
-    slip, memory: the patch memory, updated in place.
+    slip, memory: the patch memory, updated in place. The inputs are held over the step
+    (``fastsim_transient_midpoint`` with the same patch at mid-step and at the end).
+    """
+    return fastsim_transient_midpoint(a, b, F3, xi, eta, a, b, F3, xi, eta, G, C11, C22, C23,
+                                      phi, friction_kind, mu0, A_ff, B_ff, V0, yn, parabolic,
+                                      spacing, dt, traction, slip, memory)
+
+
+@njit(cache=True)
+def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G, C11, C22,
+                               C23, phi, friction_kind, mu0, A_ff, B_ff, V0, yn, parabolic,
+                               spacing, dt, traction, slip, memory):
+    """Advance the patch from t to t + dt [s]; the creep forces (F1, F2, M3) at t + dt.
+
+    a, b, F3, xi, eta: the patch at t + dt (which elements touch it, the traction bound
+    mu p_n, with mu of Eq. 21 at those creepages); a_m, b_m, F3_m, xi_m, eta_m: the patch
+    at t + dt / 2, for the traction rate dp/dt = -V0 g (the creepages and flexibilities):
+    the memory's increment over the step is then the midpoint rule, second order in dt,
+    and the bound is applied where the step ends. A mid-step patch without contact takes
+    the end's. Other arguments as ``fastsim_transient_forces``.
     """
     ny, n = slip.shape
     # move the lattice by V0 dt; a new, traction-free element enters upstream
@@ -220,9 +242,12 @@ def fastsim_transient_forces(a, b, F3, G, C11, C22, C23, xi, eta, phi, friction_
                 slip[j, i] = 0.0
         return 0.0, 0.0, 0.0
     mu_patch = patch_friction(friction_kind, mu0, A_ff, B_ff, V0, xi, eta)
-    L1, L2, L3, L_eff = flexibilities(a, b, F3, G, C11, C22, C23, xi, eta, phi, mu_patch)
-    gx0 = V0 * dt * xi / L1
-    gy0 = V0 * dt * eta / L2
+    if F3_m <= 0.0 or a_m <= 0.0 or b_m <= 0.0:       # no contact at mid-step: the end's
+        a_m, b_m, F3_m, xi_m, eta_m = a, b, F3, xi, eta
+    mu_m = patch_friction(friction_kind, mu0, A_ff, B_ff, V0, xi_m, eta_m)
+    L1, L2, L3, L_eff = flexibilities(a_m, b_m, F3_m, G, C11, C22, C23, xi_m, eta_m, phi, mu_m)
+    gx0 = V0 * dt * xi_m / L1
+    gy0 = V0 * dt * eta_m / L2
     g3 = V0 * dt * phi / L3
     local = friction_kind == FALLING_LOCAL
     # traction bound normalised by the previous step's discrete integral of its shape

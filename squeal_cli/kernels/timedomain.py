@@ -14,8 +14,13 @@ F3 = C_H delta^1.5, zero without contact (Eq. 18), creepages gamma_j = gamma_j0 
 dynamic force f = F - f0 (Eq. 20) with f0 the law's own steady value.
 
 Laws: 0 steady FASTSIM, 1 Polach, both evaluated at every RK stage (or once per step when
-``per_step``); 2 transient FASTSIM, evaluated once per step at its start, held over the
-step, its memory advancing once per step.
+``per_step``); 2 transient FASTSIM, its memory advanced once per step, second order in dt
+(see ``_transient_step``): the normal force and creepages at every stage, and the creep
+forces F_n at the step's start, F_n+1 from the memory advanced to its end, (F_n + F_n+1) / 2
+at mid-step. RK4 advances the memory after its first stage, from the mid-step creepage of
+that stage's slopes (the second stage's state) with the traction bound at the end of the
+step extrapolated from them; exact-modal after its predictor, from the mean of the step's
+start and predicted end, with the bound at the predicted end.
 
 Speed: the steps are written out in the two integrators. Numba increments and
 decrements the reference count of every array argument when a function is entered and
@@ -33,7 +38,7 @@ import math
 import numpy as np
 from numba import njit
 
-from squeal_cli.kernels.fastsim import fastsim_forces, fastsim_transient_forces
+from squeal_cli.kernels.fastsim import fastsim_forces, fastsim_transient_midpoint
 from squeal_cli.kernels.polach import polach_forces
 
 STEADY_FASTSIM = 0
@@ -54,7 +59,7 @@ def contact_forces(q, qd, Crel, contact, law, friction, grid, work, out_f, out_a
     8 f10, 9 f20, 10 G, 11 V0]; law: (n_c, 4) rows [code, C11, C22, C23].
     friction: [kind, mu0, A, B]; grid: FASTSIM arrays packed by the driver; out_aux (n_c, 6):
     F3, xi, eta, delta, F1, F2 (total forces). Transient-FASTSIM points get F1 = F2 = 0
-    (their forces come from the patch memory, see ``_evaluate``).
+    (their forces come from the patch memory, see ``_transient_step``).
     """
     patch_scale = _patch_scales(contact)
     for i in range(contact.shape[0]):
@@ -121,14 +126,41 @@ def _steady_fastsim(i, a, b, F3, xi, eta, contact, law, friction, grid, work):
 
 
 @njit(cache=True, error_model="numpy")
-def _transient_fastsim(i, a, b, F3, xi, eta, contact, law, friction, grid, transient_spec,
-                       traction, slip, memory, dt):
-    """Advance the transient-FASTSIM memory of contact point i by dt; forces (F1, F2)."""
-    F1, F2, M3 = fastsim_transient_forces(
-        a, b, F3, contact[i, 10], law[i, 1], law[i, 2], law[i, 3], xi, eta, contact[i, 5],
-        int(friction[0]), friction[1], friction[2], friction[3], contact[i, 11], grid[0],
-        transient_spec[i, 1] > 0.5, transient_spec[i, 0], dt, traction[i], slip[i], memory[i])
+def _transient_step(i, u3, v1, v2, u3_mid, v1_mid, v2_mid, contact, law, friction, grid,
+                    transient_spec, traction, slip, memory, patch_scale, dt):
+    """Advance the transient-FASTSIM memory of contact point i over the step [t, t + dt];
+    the creep forces (F1, F2) at t + dt.
+
+    u3, v1, v2 (rows 3, 1, 2 of Crel q, Crel q'): the relative motion at t + dt, for the
+    patch and its traction bound there; u3_mid, v1_mid, v2_mid: at t + dt / 2, for the
+    traction rate (``kernels.fastsim.fastsim_transient_midpoint``). Both are predictions
+    to O(dt^2), so the forces are second order in dt. Penetration, Hertz and creepages as
+    Eqs. 17-19, the patch scaled as (F3 / F30)^(1/3).
+    """
+    V0 = contact[i, 11]
+    F3, a, b = _hertz(contact[i, 0] - u3, contact[i, 1], contact[i, 6], contact[i, 7],
+                      patch_scale[i])
+    F3_mid, a_mid, b_mid = _hertz(contact[i, 0] - u3_mid, contact[i, 1], contact[i, 6],
+                                  contact[i, 7], patch_scale[i])
+    F1, F2, M3 = fastsim_transient_midpoint(
+        a, b, F3, contact[i, 3] + v1 / V0, contact[i, 4] + v2 / V0, a_mid, b_mid, F3_mid,
+        contact[i, 3] + v1_mid / V0, contact[i, 4] + v2_mid / V0, contact[i, 10], law[i, 1],
+        law[i, 2], law[i, 3], contact[i, 5], int(friction[0]), friction[1], friction[2],
+        friction[3], V0, grid[0], transient_spec[i, 1] > 0.5, transient_spec[i, 0], dt,
+        traction[i], slip[i], memory[i])
     return F1, F2
+
+
+@njit(cache=True, error_model="numpy")
+def _hertz(delta, C_H, a0, b0, patch_scale):
+    """Hertz (Eq. 18) at penetration delta: (F3, a, b), zero without contact."""
+    F3 = 0.0
+    scale = 0.0
+    if delta > 0.0:
+        root = math.sqrt(delta)
+        F3 = C_H * (delta * root)                    # C_H delta^1.5
+        scale = patch_scale * root                   # (F3 / F30)^(1/3)
+    return F3, a0 * scale, b0 * scale
 
 
 @njit(cache=True, error_model="numpy")
@@ -158,6 +190,11 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
     then per contact F3, xi, eta, delta, F1, F2; runaway: |velocity| [m/s] of the wheel at
     contact I at which the run is declared diverged.
 
+    Transient FASTSIM (see the module notes): the memory is advanced once per step, at
+    the second stage, from the relative motion there (mid-step) and extrapolated to the
+    step's end from the first stage's slopes; the first step starts from the steady
+    force (f = 0).
+
     The step is written out in this one function (see the module notes on reference
     counting); ``contact_forces`` is the same contact law as a function.
     """
@@ -180,7 +217,7 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
     p_row, p_start, p_length = 3 * int(perturb[0]) + int(perturb[1]), perturb[3], perturb[4]
     vw = np.zeros(3 * nc)
     vr = np.zeros(3 * nc)
-    hold = per_step or any_transient
+    tangential = _steady_tangential(contact)
     out = 0
     no_contact = 0
     for step in range(n_steps):
@@ -197,52 +234,75 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
                 for m in range(n):
                     X[0, m] = q[m] + h * kq[stage - 1, m]
                     X[1, m] = qd[m] + h * kv[stage - 1, m]
-            # contact forces at every stage, or once per step at its start, held over it
-            if stage == 0 or not hold:
-                for i in range(nc):
-                    r = 3 * i
-                    u3 = 0.0
-                    v1 = 0.0
-                    v2 = 0.0
-                    for m in range(n):
-                        u3 += Crel[r + 2, m] * X[0, m]
-                        v1 += Crel[r, m] * X[1, m]
-                        v2 += Crel[r + 1, m] * X[1, m]
-                    V0 = contact[i, 11]
-                    xi = contact[i, 3] + v1 / V0
-                    eta = contact[i, 4] + v2 / V0
-                    delta = contact[i, 0] - u3
-                    F3 = 0.0
-                    scale = 0.0
-                    if delta > 0.0:
-                        root = math.sqrt(delta)
-                        F3 = contact[i, 1] * (delta * root)      # C_H delta^1.5
-                        scale = patch_scale[i] * root            # (F3 / F30)^(1/3)
-                    a = contact[i, 6] * scale
-                    b = contact[i, 7] * scale
-                    F1 = 0.0
-                    F2 = 0.0
-                    if codes[i] == POLACH and F3 > 0.0:
-                        F1, F2 = polach_forces(a, b, F3, contact[i, 10], law[i, 1], law[i, 2],
-                                               law[i, 3], xi, eta, contact[i, 5],
-                                               int(friction[0]), friction[1], friction[2],
-                                               friction[3], V0, 1.0, 1.0)
-                    elif codes[i] == STEADY_FASTSIM and F3 > 0.0:
-                        F1, F2 = _steady_fastsim(i, a, b, F3, xi, eta, contact, law, friction,
-                                                 grid, work)
-                    elif codes[i] == TRANSIENT_FASTSIM and hold:
-                        F1, F2 = _transient_fastsim(i, a, b, F3, xi, eta, contact, law, friction,
-                                                    grid, transient_spec, traction, slip, memory,
-                                                    dt)
-                    f[r] = F1 - contact[i, 8]
-                    f[r + 1] = F2 - contact[i, 9]
-                    f[r + 2] = F3 - contact[i, 2]
-                    aux[i, 0] = F3
-                    aux[i, 1] = xi
-                    aux[i, 2] = eta
-                    aux[i, 3] = delta
-                    aux[i, 4] = F1
-                    aux[i, 5] = F2
+            # contact forces at every stage, or once per step at its start, held over it;
+            # transient FASTSIM: Hertz and creepages at every stage, its memory advanced once
+            for i in range(nc):
+                transient = codes[i] == TRANSIENT_FASTSIM
+                if stage > 0 and per_step and not transient:
+                    continue
+                r = 3 * i
+                u3 = 0.0
+                v1 = 0.0
+                v2 = 0.0
+                for m in range(n):
+                    u3 += Crel[r + 2, m] * X[0, m]
+                    v1 += Crel[r, m] * X[1, m]
+                    v2 += Crel[r + 1, m] * X[1, m]
+                V0 = contact[i, 11]
+                xi = contact[i, 3] + v1 / V0
+                eta = contact[i, 4] + v2 / V0
+                delta = contact[i, 0] - u3
+                F3 = 0.0
+                scale = 0.0
+                if delta > 0.0:
+                    root = math.sqrt(delta)
+                    F3 = contact[i, 1] * (delta * root)      # C_H delta^1.5
+                    scale = patch_scale[i] * root            # (F3 / F30)^(1/3)
+                a = contact[i, 6] * scale
+                b = contact[i, 7] * scale
+                F1 = 0.0
+                F2 = 0.0
+                if codes[i] == POLACH and F3 > 0.0:
+                    F1, F2 = polach_forces(a, b, F3, contact[i, 10], law[i, 1], law[i, 2],
+                                           law[i, 3], xi, eta, contact[i, 5],
+                                           int(friction[0]), friction[1], friction[2],
+                                           friction[3], V0, 1.0, 1.0)
+                elif codes[i] == STEADY_FASTSIM and F3 > 0.0:
+                    F1, F2 = _steady_fastsim(i, a, b, F3, xi, eta, contact, law, friction,
+                                             grid, work)
+                elif transient:
+                    if stage == 1:             # X: mid-step; the end from the first slopes
+                        u3e = 0.0
+                        v1e = 0.0
+                        v2e = 0.0
+                        half_dt2 = 0.5 * dt * dt
+                        for m in range(n):
+                            u3e += Crel[r + 2, m] * (q[m] + dt * qd[m] + half_dt2 * kv[0, m])
+                            ve = qd[m] + dt * kv[0, m]
+                            v1e += Crel[r, m] * ve
+                            v2e += Crel[r + 1, m] * ve
+                        tangential[1, i, 0], tangential[1, i, 1] = _transient_step(
+                            i, u3e, v1e, v2e, u3, v1, v2, contact, law, friction, grid,
+                            transient_spec, traction, slip, memory, patch_scale, dt)
+                    if F3 > 0.0:               # F_n, (F_n + F_n+1) / 2 at mid-step, F_n+1
+                        if stage == 0:
+                            F1 = tangential[0, i, 0]
+                            F2 = tangential[0, i, 1]
+                        elif stage == 3:
+                            F1 = tangential[1, i, 0]
+                            F2 = tangential[1, i, 1]
+                        else:
+                            F1 = 0.5 * (tangential[0, i, 0] + tangential[1, i, 0])
+                            F2 = 0.5 * (tangential[0, i, 1] + tangential[1, i, 1])
+                f[r] = F1 - contact[i, 8]
+                f[r + 1] = F2 - contact[i, 9]
+                f[r + 2] = F3 - contact[i, 2]
+                aux[i, 0] = F3
+                aux[i, 1] = xi
+                aux[i, 2] = eta
+                aux[i, 3] = delta
+                aux[i, 4] = F1
+                aux[i, 5] = F2
             # generalised forces Crel^T (f + perturbation), rows outer (same sums per mode)
             for m in range(n):
                 g[m] = 0.0
@@ -258,6 +318,8 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
         for m in range(n):
             q[m] += dt / 6.0 * (kq[0, m] + 2.0 * kq[1, m] + 2.0 * kq[2, m] + kq[3, m])
             qd[m] += dt / 6.0 * (kv[0, m] + 2.0 * kv[1, m] + 2.0 * kv[2, m] + kv[3, m])
+        if any_transient:
+            _next_step(tangential)
         if step % decimation == 0:
             status, out = _record(step, dt, qd, aux, Cw_out, Cr_out, runaway, traces, out, vw, vr)
             if status != STABLE_RUN:
@@ -280,6 +342,27 @@ def _setup(contact, law, grid):
             any_transient = True
     work = np.zeros((grid[0].shape[0], grid[2].shape[0], 3))
     return codes, _patch_scales(contact), work, any_transient
+
+
+@njit(cache=True, error_model="numpy")
+def _steady_tangential(contact):
+    """(2, n_c, 2) creep forces (F1, F2) of the transient law at the step's start and end,
+    both the steady f0 at rest (the dynamic force f = 0 at the first step)."""
+    nc = contact.shape[0]
+    out = np.zeros((2, nc, 2))
+    for k in range(2):
+        for i in range(nc):
+            out[k, i, 0] = contact[i, 8]
+            out[k, i, 1] = contact[i, 9]
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _next_step(tangential):
+    """The step's end becomes the next step's start."""
+    for i in range(tangential.shape[1]):
+        tangential[0, i, 0] = tangential[1, i, 0]
+        tangential[0, i, 1] = tangential[1, i, 1]
 
 
 @njit(cache=True, error_model="numpy")
@@ -343,7 +426,12 @@ def integrate_exact_modal(Phi, G0, G1, Crel, Cw_out, Cr_out, contact, law, frict
     """Exact per-mode discretisation with the contact forces interpolated linearly over
     the step (predictor-corrector): x+ = Phi x + G0 g_n + G1 (g_n+1 - g_n), g = Crel^T f.
     Two contact evaluations per step instead of RK4's four. Arguments as ``integrate``;
-    Phi (n, 2, 2), G0, G1 (n, 2) from ``modal_discretisation``."""
+    Phi (n, 2, 2), G0, G1 (n, 2) from ``modal_discretisation``.
+
+    Transient FASTSIM: the creep forces are F_n at the step's start (the steady force at
+    the first step) and F_n+1 at the predicted end, from the memory advanced once per step
+    with the traction rate at the mean of the start and the prediction (mid-step) and the
+    bound at the prediction; the normal force is Hertz's at both."""
     n = Phi.shape[0]
     nc = contact.shape[0]
     X = np.zeros((4, n))                   # q, q' at the step's start; predicted at its end
@@ -355,62 +443,70 @@ def integrate_exact_modal(Phi, G0, G1, Crel, Cw_out, Cr_out, contact, law, frict
     vw = np.zeros(3 * nc)
     vr = np.zeros(3 * nc)
     qd = np.zeros(n)
+    tangential = _steady_tangential(contact)
+    at_start = np.zeros((nc, 3))           # transient: u3, v1, v2 at the step's start
     out = 0
     no_contact = 0
     for step in range(n_steps):
         t = step * dt
-        for phase in range(2):             # 0: at (q, q'), memory advanced; 1: predicted
+        for phase in range(2):             # 0: at (q, q'); 1: predicted (memory advanced)
             s = 2 * phase
             tp = t + dt if phase == 1 else t
-            if phase == 1 and any_transient:       # transient: held over the step
-                for c in range(3 * nc):
-                    f[1, c] = f[0, c]
-            else:
-                for i in range(nc):
-                    r = 3 * i
-                    u3 = 0.0
-                    v1 = 0.0
-                    v2 = 0.0
-                    for m in range(n):
-                        u3 += Crel[r + 2, m] * X[s, m]
-                        v1 += Crel[r, m] * X[s + 1, m]
-                        v2 += Crel[r + 1, m] * X[s + 1, m]
-                    V0 = contact[i, 11]
-                    xi = contact[i, 3] + v1 / V0
-                    eta = contact[i, 4] + v2 / V0
-                    delta = contact[i, 0] - u3
-                    F3 = 0.0
-                    scale = 0.0
-                    if delta > 0.0:
-                        root = math.sqrt(delta)
-                        F3 = contact[i, 1] * (delta * root)      # C_H delta^1.5
-                        scale = patch_scale[i] * root            # (F3 / F30)^(1/3)
-                    a = contact[i, 6] * scale
-                    b = contact[i, 7] * scale
-                    F1 = 0.0
-                    F2 = 0.0
-                    if codes[i] == POLACH and F3 > 0.0:
-                        F1, F2 = polach_forces(a, b, F3, contact[i, 10], law[i, 1], law[i, 2],
-                                               law[i, 3], xi, eta, contact[i, 5],
-                                               int(friction[0]), friction[1], friction[2],
-                                               friction[3], V0, 1.0, 1.0)
-                    elif codes[i] == STEADY_FASTSIM and F3 > 0.0:
-                        F1, F2 = _steady_fastsim(i, a, b, F3, xi, eta, contact, law, friction,
-                                                 grid, work)
-                    elif codes[i] == TRANSIENT_FASTSIM:          # phase 0 only
-                        F1, F2 = _transient_fastsim(i, a, b, F3, xi, eta, contact, law, friction,
-                                                    grid, transient_spec, traction, slip, memory,
-                                                    dt)
-                    f[phase, r] = F1 - contact[i, 8]
-                    f[phase, r + 1] = F2 - contact[i, 9]
-                    f[phase, r + 2] = F3 - contact[i, 2]
+            for i in range(nc):
+                r = 3 * i
+                u3 = 0.0
+                v1 = 0.0
+                v2 = 0.0
+                for m in range(n):
+                    u3 += Crel[r + 2, m] * X[s, m]
+                    v1 += Crel[r, m] * X[s + 1, m]
+                    v2 += Crel[r + 1, m] * X[s + 1, m]
+                V0 = contact[i, 11]
+                xi = contact[i, 3] + v1 / V0
+                eta = contact[i, 4] + v2 / V0
+                delta = contact[i, 0] - u3
+                F3 = 0.0
+                scale = 0.0
+                if delta > 0.0:
+                    root = math.sqrt(delta)
+                    F3 = contact[i, 1] * (delta * root)      # C_H delta^1.5
+                    scale = patch_scale[i] * root            # (F3 / F30)^(1/3)
+                a = contact[i, 6] * scale
+                b = contact[i, 7] * scale
+                F1 = 0.0
+                F2 = 0.0
+                if codes[i] == POLACH and F3 > 0.0:
+                    F1, F2 = polach_forces(a, b, F3, contact[i, 10], law[i, 1], law[i, 2],
+                                           law[i, 3], xi, eta, contact[i, 5],
+                                           int(friction[0]), friction[1], friction[2],
+                                           friction[3], V0, 1.0, 1.0)
+                elif codes[i] == STEADY_FASTSIM and F3 > 0.0:
+                    F1, F2 = _steady_fastsim(i, a, b, F3, xi, eta, contact, law, friction,
+                                             grid, work)
+                elif codes[i] == TRANSIENT_FASTSIM:
                     if phase == 0:
-                        aux[i, 0] = F3
-                        aux[i, 1] = xi
-                        aux[i, 2] = eta
-                        aux[i, 3] = delta
-                        aux[i, 4] = F1
-                        aux[i, 5] = F2
+                        at_start[i, 0] = u3
+                        at_start[i, 1] = v1
+                        at_start[i, 2] = v2
+                    else:                  # the end predicted; mid-step: the mean
+                        tangential[1, i, 0], tangential[1, i, 1] = _transient_step(
+                            i, u3, v1, v2, 0.5 * (at_start[i, 0] + u3),
+                            0.5 * (at_start[i, 1] + v1), 0.5 * (at_start[i, 2] + v2), contact,
+                            law, friction, grid, transient_spec, traction, slip, memory,
+                            patch_scale, dt)
+                    if F3 > 0.0:               # F_n at the start, F_n+1 at the end
+                        F1 = tangential[phase, i, 0]
+                        F2 = tangential[phase, i, 1]
+                f[phase, r] = F1 - contact[i, 8]
+                f[phase, r + 1] = F2 - contact[i, 9]
+                f[phase, r + 2] = F3 - contact[i, 2]
+                if phase == 0:
+                    aux[i, 0] = F3
+                    aux[i, 1] = xi
+                    aux[i, 2] = eta
+                    aux[i, 3] = delta
+                    aux[i, 4] = F1
+                    aux[i, 5] = F2
             for m in range(n):
                 g[phase, m] = 0.0
             for r in range(3 * nc):
@@ -427,6 +523,8 @@ def integrate_exact_modal(Phi, G0, G1, Crel, Cw_out, Cr_out, contact, law, frict
             dg = g[1, m] - g[0, m]
             X[0, m] = X[2, m] + G1[m, 0] * dg
             X[1, m] = X[3, m] + G1[m, 1] * dg
+        if any_transient:
+            _next_step(tangential)
         if step % decimation == 0:
             for m in range(n):
                 qd[m] = X[1, m]

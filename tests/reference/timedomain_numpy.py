@@ -1,11 +1,13 @@
-"""Plain NumPy/Python twin of the RK4 time-domain kernel, for Polach and steady laws
-evaluated at each stage: the same right-hand side written out directly."""
+"""Plain NumPy/Python twin of the RK4 time-domain kernel: the same right-hand side written
+out directly, for Polach evaluated at each stage and for transient FASTSIM with its memory
+advanced once per step (the mid-step creepage, the bound at the step's end)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from tests.reference.contact_numpy import polach_numpy
+from tests.reference.contact_numpy import (TransientFastsimNumpy, _flexibilities, falling_mu,
+                                           polach_numpy)
 
 
 def polach_rhs(omega, zeta, Crel, contact, coeffs, friction, perturb):
@@ -54,3 +56,132 @@ def rk4_polach(omega, zeta, Crel, contact, coeffs, friction, dt, n_steps, pertur
         qd = qd + dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
         out[step] = qd
     return out
+
+
+class TransientMidpointNumpy(TransientFastsimNumpy):
+    """The transient-FASTSIM twin advanced over a step with the traction rate of the patch
+    at mid-step and the bound (which elements touch, mu p_n) of the patch at the end."""
+
+    def step_midpoint(self, end, mid, G, C11, C22, C23, phi, kind, mu0, A, B, V0, dt):
+        """end, mid: (a, b, F3, xi, eta) at t + dt and t + dt/2; returns (F1, F2, M3)."""
+        a, b, F3, xi, eta = end
+        self.shift += V0 * dt
+        while self.shift >= self.spacing:
+            self.shift -= self.spacing
+            self.p = np.roll(self.p, 1, axis=1)
+            self.speed = np.roll(self.speed, 1, axis=1)
+            self.p[:, 0] = 0.0
+            self.speed[:, 0] = 0.0
+        if F3 <= 0 or a <= 0 or b <= 0:                  # no contact: no memory
+            self.p[...] = 0.0
+            self.speed[...] = 0.0
+            return 0.0, 0.0, 0.0
+        if not (mid[2] > 0 and mid[0] > 0 and mid[1] > 0):
+            mid = end
+        x = 0.5 * (self.n - 1) * self.spacing - self.shift - np.arange(self.n) * self.spacing
+        x = np.broadcast_to(x, self.speed.shape)
+        y = (b * self.yn)[:, None]
+        x0 = (a * np.sqrt(1 - self.yn ** 2))[:, None]
+        h = self.spacing / 2
+        touching = (x + h > -x0) & (x - h < x0)
+        self.p[~touching] = 0.0
+        self.speed[~touching] = 0.0
+        lo, hi = np.maximum(x - h, -x0), np.minimum(x + h, x0)
+        weight = hi - lo
+        x_eff = (lo + hi) / 2
+        r2 = 1 - (x_eff / a) ** 2 - self.yn[:, None] ** 2
+        active = touching & (x < x0) & (r2 > 0)
+        shape = np.where(active, r2 if self.parabolic else np.sqrt(np.clip(r2, 0, None)), 0.0)
+        *_, mu_patch = _flexibilities(a, b, F3, G, C11, C22, C23, xi, eta, phi, kind, mu0, A,
+                                      B, V0)
+        am, bm, F3m, xim, etam = mid
+        L1, L2, L3, L, _ = _flexibilities(am, bm, F3m, G, C11, C22, C23, xim, etam, phi, kind,
+                                          mu0, A, B, V0)
+        unit = np.pi / 2 if self.parabolic else 2 * np.pi / 3
+        integral = self.previous_integral if self.previous_integral > 0 else unit
+        pn = F3 / (a * b * integral) * shape
+        mu = falling_mu(mu0, A, B, self.speed) if kind == 2 else mu_patch
+        travel = V0 * dt
+        inside = np.clip((x0 - x) / travel, None, 1.0)      # fraction of the step in contact
+        trial = self.p.copy()
+        trial[..., 0] -= inside * travel * (xim / L1 - phi * y / L3)
+        trial[..., 1] -= inside * travel * (etam / L2 + phi * (x + travel * inside / 2) / L3)
+        mag = np.hypot(trial[..., 0], trial[..., 1])
+        bound = mu * pn
+        slipping = mag > bound
+        factor = np.where(slipping, bound / np.where(mag > 0, mag, 1), 1.0)
+        new = trial * factor[..., None]
+        self.p = np.where(active[..., None], new, self.p)
+        self.speed = np.where(active, np.where(slipping, L * (mag - bound) / dt, 0.0), self.speed)
+        dy = 2 * b / len(self.yn)
+        self.previous_integral = np.sum(shape * weight) * dy / (a * b)
+        w = np.where(active, weight, 0.0) * dy
+        F1 = np.sum(self.p[..., 0] * w)
+        F2 = np.sum(self.p[..., 1] * w)
+        M3 = np.sum((x_eff * self.p[..., 1] - y * self.p[..., 0]) * w)
+        return F1, F2, M3
+
+
+def rk4_transient(omega, zeta, Crel, contact, coeffs, friction, spec, traction, slip, memory,
+                  dt, n_steps, perturb):
+    """RK4 with transient FASTSIM; the memory (traction, slip, memory as the kernel takes
+    them: ring buffers) is copied. Stage 1 takes the creep forces F_n of the previous step's
+    end (at the first step the steady f0); from its slopes the relative motion at mid-step
+    (the second stage's state) and at the end (Taylor to dt^2) give the patch at mid-step
+    and at the end, with which the memory is advanced once, to F_n+1; stages 2 and 3 take
+    (F_n + F_n+1) / 2 and stage 4 F_n+1. Hertz and the creepages at every stage. Returns the
+    modal velocities (n_steps, n) and the creep forces F_n+1 (n_steps, n_c, 2) after each
+    step."""
+    n, nc = len(omega), contact.shape[0]
+    patches = []
+    for i in range(nc):
+        head = int(memory[i, 1])
+        twin = TransientMidpointNumpy(traction.shape[1], traction.shape[2], spec[i, 0],
+                                      spec[i, 1] > 0.5)
+        twin.p = np.roll(traction[i], -head, axis=1).copy()     # index 0: most upstream
+        twin.speed = np.roll(slip[i], -head, axis=1).copy()
+        twin.shift, twin.previous_integral = memory[i, 0], memory[i, 2]
+        patches.append(twin)
+
+    def patch(i, q, qd):
+        delta0, C_H, F30, xi0, eta0, phi0, a0, b0, f10, f20, G, V0 = contact[i]
+        u, v = Crel[3 * i + 2] @ q, Crel[3 * i:3 * i + 2] @ qd
+        delta = delta0 - u
+        F3 = C_H * delta ** 1.5 if delta > 0 else 0.0
+        s = (F3 / F30) ** (1 / 3)
+        return a0 * s, b0 * s, F3, xi0 + v[0] / V0, eta0 + v[1] / V0
+
+    def rhs(t, q, qd, tangential):
+        f = np.zeros(3 * nc)
+        for i in range(nc):
+            a, b, F3, xi, eta = patch(i, q, qd)
+            F1, F2 = tangential[i] if F3 > 0 else (0.0, 0.0)
+            f[3 * i:3 * i + 3] = [F1 - contact[i, 8], F2 - contact[i, 9], F3 - contact[i, 2]]
+        k, d, amp, start, length, shape = perturb
+        if length > 0 and start <= t <= start + length:
+            f[3 * int(k) + int(d)] += amp * (np.sin(np.pi * (t - start) / length) if shape == 0 else 1)
+        return qd, -2 * zeta * omega * qd - omega ** 2 * q + Crel.T @ f
+
+    q, qd = np.zeros(n), np.zeros(n)
+    F_start = contact[:, 8:10].copy()
+    out, forces = np.zeros((n_steps, n)), np.zeros((n_steps, nc, 2))
+    for step in range(n_steps):
+        t = step * dt
+        k1 = rhs(t, q, qd, F_start)
+        q_mid, qd_mid = q + dt / 2 * k1[0], qd + dt / 2 * k1[1]
+        q_end, qd_end = q + dt * qd + dt * dt / 2 * k1[1], qd + dt * k1[1]
+        F_end = np.zeros((nc, 2))
+        for i in range(nc):
+            F_end[i] = patches[i].step_midpoint(patch(i, q_end, qd_end), patch(i, q_mid, qd_mid),
+                                                contact[i, 10], *coeffs[i], contact[i, 5],
+                                                int(friction[0]), *friction[1:], contact[i, 11],
+                                                dt)[:2]
+        half = 0.5 * (F_start + F_end)
+        k2 = rhs(t + dt / 2, q_mid, qd_mid, half)
+        k3 = rhs(t + dt / 2, q + dt / 2 * k2[0], qd + dt / 2 * k2[1], half)
+        k4 = rhs(t + dt, q + dt * k3[0], qd + dt * k3[1], F_end)
+        q = q + dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        qd = qd + dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        out[step], forces[step] = qd, F_end
+        F_start = F_end
+    return out, forces
