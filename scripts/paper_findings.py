@@ -131,7 +131,7 @@ def constant_section(title: str, falling, constant) -> str:
         if pts["contact_points"].nunique() > 1:
             text += " (" + ", ".join(
                 f"{int(squeals[pts['contact_points'] == n].sum())} of "
-                f"{int((pts['contact_points'] == n).sum())} with {n} contact point{'s' * (n > 1)}"
+                f"{int((pts['contact_points'] == n).sum())} with {n} contact point{'s' if n > 1 else ''}"
                 for n in sorted(pts["contact_points"].unique())) + ")"
         return text
     squealing = constant.points[constant.points["squeals"].astype(bool)]
