@@ -50,6 +50,16 @@ Memory: ``traction`` (ny, n_lattice, 2) [Pa], ``slip`` (ny, n_lattice) [m/s] and
 discrete integral of the bound shape of the previous step]. The lattice must be longer
 than the patch (the wrapper checks). Strips scale with b.
 
+Structure of the transient update (for speed; the same arithmetic as the plain loop,
+tests/test_creep_forces.py): per strip, the lattice positions touching it and, among them,
+the interior ones (inside the patch over the whole step, unclipped by its edges); the
+interior elements of all strips are packed (trial traction, x, yn^2) into one work array
+and projected onto the bound in one branch-free loop that vectorises (sqrt and division
+for every element, then selected; x_eff / a and L_eff excess / dt as products with
+reciprocals, equal to round-off); the few edge elements of each strip take the general
+scalar update; the sums run in lattice order, as in the plain loop. The slots touching
+no strip are zeroed as at most two contiguous ranges (split at the ring buffer's wrap).
+
 Forces are on the body whose creepages are given (the wheel, creepage = (wheel - rail
 velocity) / V0, Eq. 19): F = sum p dA, M3 = sum (x p_y - y p_x) dA.
 """
@@ -58,6 +68,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from squeal_cli.kernels.friction import FALLING, FALLING_LOCAL, falling_mu
@@ -208,7 +219,93 @@ def fastsim_transient_forces(a, b, F3, G, C11, C22, C23, xi, eta, phi, friction_
                                       spacing, dt, traction, slip, memory)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _edge_element(traction, slip, j, here, x, x0, a, yn2, y, half, travel, gx, gy0, g3, local,
+                  mu_patch, mu0, A_ff, B_ff, p_scale, parabolic, L_eff, dt, sx, sy, sm,
+                  integral):
+    """One lattice element of transient FASTSIM in general position (possibly entering the
+    patch during the step, or clipped by its edge): advance its traction, return the
+    running sums (sx, sy, sm, integral) with its part added."""
+    if x >= x0:                                # centre not yet in contact
+        return sx, sy, sm, integral
+    lo = max(x - half, -x0)
+    hi = min(x + half, x0)
+    weight = hi - lo
+    x_eff = 0.5 * (lo + hi)                    # where the element touches
+    r2 = 1.0 - (x_eff / a) ** 2 - yn2
+    if r2 <= 0.0:
+        return sx, sy, sm, integral
+    shape = r2 if parabolic else math.sqrt(r2)
+    integral += shape * weight
+    # the part of this step the element spent inside the patch
+    inside = 1.0
+    if x + travel > x0:
+        inside = (x0 - x) / travel
+    px = traction[j, here, 0] - inside * gx
+    py = traction[j, here, 1] - inside * (gy0 + g3 * (x + 0.5 * travel * inside))
+    mu = mu_patch
+    if local:
+        mu = falling_mu(mu0, A_ff, B_ff, slip[j, here])
+    bound = mu * p_scale * shape
+    px, py, excess = _onto_bound(px, py, bound)
+    traction[j, here, 0] = px
+    traction[j, here, 1] = py
+    slip[j, here] = L_eff * excess / dt if excess > 0.0 else 0.0
+    sx += px * weight
+    sy += py * weight
+    sm += (x_eff * py - y * px) * weight
+    return sx, sy, sm, integral
+
+
+@njit(cache=True, inline="always")
+def _r2(x, half, inv_a, yn2):
+    """1 - (x_eff / a)^2 - yn^2 of an unclipped element centred at x, as in
+    ``_interior_run``."""
+    lo = x - half
+    hi = x + half
+    x_eff = 0.5 * (lo + hi)
+    return 1.0 - (x_eff * inv_a) ** 2 - yn2
+
+
+@njit(cache=True, error_model="numpy")
+def _interior_run(packed, half, inv_a, bound_scale, parabolic, slip_scale):
+    """The traction update of the elements of all strips that are inside the patch over
+    the whole step, unclipped by its edges and with r2 > 0 (the caller checks), with one
+    mu for the patch (bound_scale = mu p_scale), packed one after another, four numbers
+    each: in, the trial traction (p_x, p_y) (the memory minus the step's increment) and
+    the element's x and yn^2; out, the traction (p_x, p_y), its slip speed and its
+    shape x weight. The projection of ``_edge_element`` (inside = 1, lo = x - half,
+    hi = x + half), written without branches (the sqrt and the division taken for every
+    element, then selected) so that it vectorises over one long loop; x_eff / a and
+    L_eff excess / dt as products with inv_a = 1 / a and slip_scale = L_eff / dt (equal
+    to round-off)."""
+    for k in range(packed.shape[0] // 4):
+        px = packed[4 * k]
+        py = packed[4 * k + 1]
+        x = packed[4 * k + 2]
+        yn2 = packed[4 * k + 3]
+        lo = x - half
+        hi = x + half
+        weight = hi - lo
+        x_eff = 0.5 * (lo + hi)
+        r2 = 1.0 - (x_eff * inv_a) ** 2 - yn2
+        shape = r2 if parabolic else math.sqrt(r2)
+        bound = bound_scale * shape
+        # _onto_bound
+        m2 = px * px + py * py
+        over = m2 > bound * bound
+        m = math.sqrt(m2)
+        f = bound / m
+        excess_over = m - bound
+        slip_over = excess_over * slip_scale
+        excess = excess_over if over else 0.0
+        packed[4 * k] = px * f if over else px
+        packed[4 * k + 1] = py * f if over else py
+        packed[4 * k + 2] = slip_over if excess > 0.0 else 0.0
+        packed[4 * k + 3] = shape * weight
+
+
+@njit(cache=True, error_model="numpy")
 def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G, C11, C22,
                                C23, phi, friction_kind, mu0, A_ff, B_ff, V0, yn, parabolic,
                                spacing, dt, traction, slip, memory):
@@ -235,11 +332,8 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     memory[0] = shift
     memory[1] = head
     if F3 <= 0.0 or a <= 0.0 or b <= 0.0:
-        for j in range(ny):
-            for i in range(n):
-                traction[j, i, 0] = 0.0
-                traction[j, i, 1] = 0.0
-                slip[j, i] = 0.0
+        traction[...] = 0.0
+        slip[...] = 0.0
         return 0.0, 0.0, 0.0
     mu_patch = patch_friction(friction_kind, mu0, A_ff, B_ff, V0, xi, eta)
     if F3_m <= 0.0 or a_m <= 0.0 or b_m <= 0.0:       # no contact at mid-step: the end's
@@ -259,74 +353,141 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     x_top = 0.5 * (n - 1) * spacing - shift
     half = 0.5 * spacing
     travel = V0 * dt
-    F1 = 0.0
-    F2 = 0.0
-    M3 = 0.0
-    integral = 0.0
+    inv_a = 1.0 / a
+    inv_spacing = 1.0 / spacing
+    N = ny * n
+    work = np.empty(4 * N + 5 * ny)
+    packed = work[:4 * N]                              # the interior elements
+    ranges = work[4 * N:]                      # first, ia, ib, last, x0 of each strip
+    flat = traction.reshape(2 * N)
+    slip_flat = slip.reshape(N)
+    # pass 1: the lattice positions touching each strip; the others are zeroed; the
+    # interior elements packed for one vectorised update
+    m = 0
     for j in range(ny):
         y = b * yn[j]
-        x0 = a * math.sqrt(1.0 - yn[j] * yn[j])
+        yn2 = yn[j] * yn[j]
+        x0 = a * math.sqrt(1.0 - yn2)
         gx = gx0 - g3 * y
         # the lattice positions i (x = x_top - i spacing) touching the strip: first and last,
         # found from an estimate with the exact tests below; the rest is zeroed
-        first = min(max(int((x_top - half - x0) / spacing), 0), n)
+        first = min(max(int((x_top - half - x0) * inv_spacing), 0), n)
         while first > 0 and not x_top - (first - 1) * spacing - half >= x0:
             first -= 1
         while first < n and x_top - first * spacing - half >= x0:
             first += 1
-        last = min(max(int((x_top + half + x0) / spacing), first - 1), n - 1)
+        last = min(max(int((x_top + half + x0) * inv_spacing), first - 1), n - 1)
         while last + 1 < n and not x_top - (last + 1) * spacing + half <= -x0:
             last += 1
         while last >= first and x_top - last * spacing + half <= -x0:
             last -= 1
         touching = last + 1 - first
-        for k in range(n - touching):                  # the others carry no traction
-            slot = head + (k if k < first else k + touching)
-            if slot >= n:
-                slot -= n
-            traction[j, slot, 0] = 0.0
-            traction[j, slot, 1] = 0.0
-            slip[j, slot] = 0.0
+        start = head + last + 1                        # the others carry no traction
+        if start >= n:
+            start -= n
+        stop = min(start + n - touching, n)            # up to the wrap, then from 0
+        for s in range(start, stop):
+            traction[j, s, 0] = 0.0
+            traction[j, s, 1] = 0.0
+            slip[j, s] = 0.0
+        for s in range(start + n - touching - stop):
+            traction[j, s, 0] = 0.0
+            traction[j, s, 1] = 0.0
+            slip[j, s] = 0.0
+        # interior [ia, ib]: inside the patch over the whole step, unclipped by its edges
+        ia = first
+        while ia <= last:
+            x = x_top - ia * spacing
+            if x < x0 and x + half <= x0 and x + travel <= x0:
+                break
+            ia += 1
+        ib = last
+        if local:                                      # mu of each element: all general
+            ib = ia - 1
+        while ib >= ia and not x_top - ib * spacing - half >= -x0:
+            ib -= 1
+        while ib >= ia and not _r2(x_top - ia * spacing, half, inv_a, yn2) > 0.0:
+            ia += 1                                    # r2 > 0 holds on an interval of i
+        while ib >= ia and not _r2(x_top - ib * spacing, half, inv_a, yn2) > 0.0:
+            ib -= 1
+        ranges[5 * j] = first
+        ranges[5 * j + 1] = ia
+        ranges[5 * j + 2] = ib
+        ranges[5 * j + 3] = last
+        ranges[5 * j + 4] = x0
+        s = head + ia
+        if s >= n:
+            s -= n
+        for i in range(ia, ib + 1):
+            q = j * n + s
+            x = x_top - i * spacing
+            packed[4 * m] = flat[2 * q] - gx
+            packed[4 * m + 1] = flat[2 * q + 1] - (gy0 + g3 * (x + 0.5 * travel))
+            packed[4 * m + 2] = x
+            packed[4 * m + 3] = yn2
+            m += 1
+            s += 1
+            if s == n:
+                s = 0
+    # pass 2: the interior elements of all strips in one loop
+    _interior_run(packed[:4 * m], half, inv_a, mu_patch * p_scale, parabolic, L_eff / dt)
+    # pass 3, in lattice order: the edge elements, the interior written back, the sums
+    F1 = 0.0
+    F2 = 0.0
+    M3 = 0.0
+    integral = 0.0
+    m = 0
+    for j in range(ny):
+        y = b * yn[j]
+        yn2 = yn[j] * yn[j]
+        gx = gx0 - g3 * y
+        first = int(ranges[5 * j])
+        ia = int(ranges[5 * j + 1])
+        ib = int(ranges[5 * j + 2])
+        last = int(ranges[5 * j + 3])
+        x0 = ranges[5 * j + 4]
         sx = 0.0
         sy = 0.0
         sm = 0.0
-        slot = head + first
-        if slot >= n:
-            slot -= n
-        for i in range(first, last + 1):
+        for i in range(first, ia):                     # the leading edge
+            here = head + i
+            if here >= n:
+                here -= n
+            sx, sy, sm, integral = _edge_element(
+                traction, slip, j, here, x_top - i * spacing, x0, a, yn2, y, half, travel, gx,
+                gy0, g3, local, mu_patch, mu0, A_ff, B_ff, p_scale, parabolic, L_eff, dt, sx,
+                sy, sm, integral)
+        s = head + ia
+        if s >= n:
+            s -= n
+        for i in range(ia, ib + 1):                    # the interior
+            q = j * n + s
             x = x_top - i * spacing
-            here = slot
-            slot += 1
-            if slot == n:
-                slot = 0
-            if x >= x0:                                # centre not yet in contact
-                continue
-            lo = max(x - half, -x0)
-            hi = min(x + half, x0)
+            lo = x - half
+            hi = x + half
             weight = hi - lo
-            x_eff = 0.5 * (lo + hi)                    # where the element touches
-            r2 = 1.0 - (x_eff / a) ** 2 - yn[j] * yn[j]
-            if r2 <= 0.0:
-                continue
-            shape = r2 if parabolic else math.sqrt(r2)
-            integral += shape * weight
-            # the part of this step the element spent inside the patch
-            inside = 1.0
-            if x + travel > x0:
-                inside = (x0 - x) / travel
-            px = traction[j, here, 0] - inside * gx
-            py = traction[j, here, 1] - inside * (gy0 + g3 * (x + 0.5 * travel * inside))
-            mu = mu_patch
-            if local:
-                mu = falling_mu(mu0, A_ff, B_ff, slip[j, here])
-            bound = mu * p_scale * shape
-            px, py, excess = _onto_bound(px, py, bound)
-            traction[j, here, 0] = px
-            traction[j, here, 1] = py
-            slip[j, here] = L_eff * excess / dt if excess > 0.0 else 0.0
+            x_eff = 0.5 * (lo + hi)
+            px = packed[4 * m]
+            py = packed[4 * m + 1]
+            flat[2 * q] = px
+            flat[2 * q + 1] = py
+            slip_flat[q] = packed[4 * m + 2]
+            integral += packed[4 * m + 3]
             sx += px * weight
             sy += py * weight
             sm += (x_eff * py - y * px) * weight
+            m += 1
+            s += 1
+            if s == n:
+                s = 0
+        for i in range(ib + 1, last + 1):              # the trailing edge
+            here = head + i
+            if here >= n:
+                here -= n
+            sx, sy, sm, integral = _edge_element(
+                traction, slip, j, here, x_top - i * spacing, x0, a, yn2, y, half, travel, gx,
+                gy0, g3, local, mu_patch, mu0, A_ff, B_ff, p_scale, parabolic, L_eff, dt, sx,
+                sy, sm, integral)
         F1 += sx
         F2 += sy
         M3 += sm
