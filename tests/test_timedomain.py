@@ -423,3 +423,22 @@ def test_transient_midpoint_law_matches_the_numpy_twin_through_loss_of_contact()
                                            same.memory)
         assert forces == again
     assert lost > 20 and no_mid > 0
+
+
+def test_numba_cache_is_dropped_when_any_kernel_source_changes(tmp_path):
+    """Numba's cache follows only the compiled function's own file: a kernel calling into
+    an edited module must be recompiled, so every kernel cache goes when any source does."""
+    from squeal_cli.kernels import _drop_stale_cache
+    (tmp_path / "a.py").write_text("x = 1\n")
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+    (cache / "a.f-1.py311.nbi").write_text("old")
+    _drop_stale_cache(tmp_path)
+    assert not (cache / "a.f-1.py311.nbi").exists()       # no stamp yet: not trusted
+    (cache / "a.f-1.py311.nbi").write_text("new")
+    (cache / "a.f-1.py311.1.nbc").write_text("new")
+    _drop_stale_cache(tmp_path)
+    assert (cache / "a.f-1.py311.nbi").exists()           # sources unchanged: kept
+    (tmp_path / "b.py").write_text("y = 2\n")               # another module changes
+    _drop_stale_cache(tmp_path)
+    assert not list(cache.glob("*.nb?"))
