@@ -25,7 +25,7 @@ for the creepages xi = gamma1, eta = gamma2 [-] and spin phi [1/m], with creepag
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import Literal
 
 import numpy as np
@@ -58,8 +58,10 @@ class ContactPatch:
         if not 0.0 <= self.nu <= 0.5:
             raise ValueError("Poisson's ratio must be in [0, 0.5]")
 
-    @property
+    @cached_property
     def coefficients(self) -> CreepCoefficients:
+        """Kalker's creep coefficients of this patch (computed once per patch: a transient
+        patch is stepped thousands of times)."""
         return creep_coefficients(self.a / self.b, self.nu)
 
 
