@@ -384,14 +384,14 @@ def test_transient_midpoint_law_matches_the_numpy_twin_through_loss_of_contact()
     from squeal_cli.contact.hertz import shear_modulus
     from squeal_cli.contact.tangential import ContactPatch, FastsimGrid, TransientFastsim
     from squeal_cli.kernels.fastsim import fastsim_transient_forces, fastsim_transient_midpoint
-    from tests.reference.timedomain_numpy import TransientMidpointNumpy
+    from tests.reference.contact_numpy import TransientFastsimNumpy
     G, V0, dt = shear_modulus(210e9, 0.28), 10 / 3.6, 2e-5
     ref = ContactPatch(4.1e-3, 3.2e-3, 25.9e3, G, 0.28)
     c = ref.coefficients
     friction = FrictionLaw("falling-local", 0.45, 0.4, 0.6)
     split, held, same = (TransientFastsim(FastsimGrid(12, 16), friction, V0, ref.a)
                          for _ in range(3))
-    twin = TransientMidpointNumpy(12, split.traction.shape[1], split.spacing)
+    twin = TransientFastsimNumpy(12, split.traction.shape[1], split.spacing)
 
     def patch(step):                           # (a, b, F3, xi, eta) at a (half) step
         if step < 300:                         # the patch shrinks to 0.37 a and regrows

@@ -86,6 +86,15 @@ class TransientFastsimNumpy:
         self.previous_integral = 0.0
 
     def step(self, a, b, F3, G, C11, C22, C23, xi, eta, phi, kind, mu0, A, B, V0, dt):
+        """Advance by dt at one patch and creepage; returns (F1, F2, M3)."""
+        state = (a, b, F3, xi, eta)
+        return self.step_midpoint(state, state, G, C11, C22, C23, phi, kind, mu0, A, B, V0, dt)
+
+    def step_midpoint(self, end, mid, G, C11, C22, C23, phi, kind, mu0, A, B, V0, dt):
+        """Advance by dt with the traction rate of the patch at mid-step and the bound
+        (which elements touch, mu p_n) of the patch at the end; end, mid: (a, b, F3, xi,
+        eta) at t + dt and t + dt/2; returns (F1, F2, M3)."""
+        a, b, F3, xi, eta = end
         self.shift += V0 * dt
         while self.shift >= self.spacing:
             self.shift -= self.spacing
@@ -93,6 +102,12 @@ class TransientFastsimNumpy:
             self.speed = np.roll(self.speed, 1, axis=1)
             self.p[:, 0] = 0.0
             self.speed[:, 0] = 0.0
+        if F3 <= 0 or a <= 0 or b <= 0:                  # no contact: no memory
+            self.p[...] = 0.0
+            self.speed[...] = 0.0
+            return 0.0, 0.0, 0.0
+        if not (mid[2] > 0 and mid[0] > 0 and mid[1] > 0):
+            mid = end
         x = 0.5 * (self.n - 1) * self.spacing - self.shift - np.arange(self.n) * self.spacing
         x = np.broadcast_to(x, self.speed.shape)
         y = (b * self.yn)[:, None]
@@ -107,8 +122,11 @@ class TransientFastsimNumpy:
         r2 = 1 - (x_eff / a) ** 2 - self.yn[:, None] ** 2
         active = touching & (x < x0) & (r2 > 0)
         shape = np.where(active, r2 if self.parabolic else np.sqrt(np.clip(r2, 0, None)), 0.0)
-        L1, L2, L3, L, mu_patch = _flexibilities(a, b, F3, G, C11, C22, C23, xi, eta, phi, kind,
-                                                 mu0, A, B, V0)
+        *_, mu_patch = _flexibilities(a, b, F3, G, C11, C22, C23, xi, eta, phi, kind, mu0, A,
+                                      B, V0)
+        am, bm, F3m, xim, etam = mid
+        L1, L2, L3, L, _ = _flexibilities(am, bm, F3m, G, C11, C22, C23, xim, etam, phi, kind,
+                                          mu0, A, B, V0)
         unit = np.pi / 2 if self.parabolic else 2 * np.pi / 3
         integral = self.previous_integral if self.previous_integral > 0 else unit
         pn = F3 / (a * b * integral) * shape
@@ -116,8 +134,8 @@ class TransientFastsimNumpy:
         travel = V0 * dt
         inside = np.clip((x0 - x) / travel, None, 1.0)      # fraction of the step in contact
         trial = self.p.copy()
-        trial[..., 0] -= inside * travel * (xi / L1 - phi * y / L3)
-        trial[..., 1] -= inside * travel * (eta / L2 + phi * (x + travel * inside / 2) / L3)
+        trial[..., 0] -= inside * travel * (xim / L1 - phi * y / L3)
+        trial[..., 1] -= inside * travel * (etam / L2 + phi * (x + travel * inside / 2) / L3)
         mag = np.hypot(trial[..., 0], trial[..., 1])
         bound = mu * pn
         slipping = mag > bound

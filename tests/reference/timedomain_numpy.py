@@ -6,8 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tests.reference.contact_numpy import (TransientFastsimNumpy, _flexibilities, falling_mu,
-                                           polach_numpy)
+from tests.reference.contact_numpy import TransientFastsimNumpy, polach_numpy
 
 
 def polach_rhs(omega, zeta, Crel, contact, coeffs, friction, perturb):
@@ -58,70 +57,6 @@ def rk4_polach(omega, zeta, Crel, contact, coeffs, friction, dt, n_steps, pertur
     return out
 
 
-class TransientMidpointNumpy(TransientFastsimNumpy):
-    """The transient-FASTSIM twin advanced over a step with the traction rate of the patch
-    at mid-step and the bound (which elements touch, mu p_n) of the patch at the end."""
-
-    def step_midpoint(self, end, mid, G, C11, C22, C23, phi, kind, mu0, A, B, V0, dt):
-        """end, mid: (a, b, F3, xi, eta) at t + dt and t + dt/2; returns (F1, F2, M3)."""
-        a, b, F3, xi, eta = end
-        self.shift += V0 * dt
-        while self.shift >= self.spacing:
-            self.shift -= self.spacing
-            self.p = np.roll(self.p, 1, axis=1)
-            self.speed = np.roll(self.speed, 1, axis=1)
-            self.p[:, 0] = 0.0
-            self.speed[:, 0] = 0.0
-        if F3 <= 0 or a <= 0 or b <= 0:                  # no contact: no memory
-            self.p[...] = 0.0
-            self.speed[...] = 0.0
-            return 0.0, 0.0, 0.0
-        if not (mid[2] > 0 and mid[0] > 0 and mid[1] > 0):
-            mid = end
-        x = 0.5 * (self.n - 1) * self.spacing - self.shift - np.arange(self.n) * self.spacing
-        x = np.broadcast_to(x, self.speed.shape)
-        y = (b * self.yn)[:, None]
-        x0 = (a * np.sqrt(1 - self.yn ** 2))[:, None]
-        h = self.spacing / 2
-        touching = (x + h > -x0) & (x - h < x0)
-        self.p[~touching] = 0.0
-        self.speed[~touching] = 0.0
-        lo, hi = np.maximum(x - h, -x0), np.minimum(x + h, x0)
-        weight = hi - lo
-        x_eff = (lo + hi) / 2
-        r2 = 1 - (x_eff / a) ** 2 - self.yn[:, None] ** 2
-        active = touching & (x < x0) & (r2 > 0)
-        shape = np.where(active, r2 if self.parabolic else np.sqrt(np.clip(r2, 0, None)), 0.0)
-        *_, mu_patch = _flexibilities(a, b, F3, G, C11, C22, C23, xi, eta, phi, kind, mu0, A,
-                                      B, V0)
-        am, bm, F3m, xim, etam = mid
-        L1, L2, L3, L, _ = _flexibilities(am, bm, F3m, G, C11, C22, C23, xim, etam, phi, kind,
-                                          mu0, A, B, V0)
-        unit = np.pi / 2 if self.parabolic else 2 * np.pi / 3
-        integral = self.previous_integral if self.previous_integral > 0 else unit
-        pn = F3 / (a * b * integral) * shape
-        mu = falling_mu(mu0, A, B, self.speed) if kind == 2 else mu_patch
-        travel = V0 * dt
-        inside = np.clip((x0 - x) / travel, None, 1.0)      # fraction of the step in contact
-        trial = self.p.copy()
-        trial[..., 0] -= inside * travel * (xim / L1 - phi * y / L3)
-        trial[..., 1] -= inside * travel * (etam / L2 + phi * (x + travel * inside / 2) / L3)
-        mag = np.hypot(trial[..., 0], trial[..., 1])
-        bound = mu * pn
-        slipping = mag > bound
-        factor = np.where(slipping, bound / np.where(mag > 0, mag, 1), 1.0)
-        new = trial * factor[..., None]
-        self.p = np.where(active[..., None], new, self.p)
-        self.speed = np.where(active, np.where(slipping, L * (mag - bound) / dt, 0.0), self.speed)
-        dy = 2 * b / len(self.yn)
-        self.previous_integral = np.sum(shape * weight) * dy / (a * b)
-        w = np.where(active, weight, 0.0) * dy
-        F1 = np.sum(self.p[..., 0] * w)
-        F2 = np.sum(self.p[..., 1] * w)
-        M3 = np.sum((x_eff * self.p[..., 1] - y * self.p[..., 0]) * w)
-        return F1, F2, M3
-
-
 def rk4_transient(omega, zeta, Crel, contact, coeffs, friction, spec, traction, slip, memory,
                   dt, n_steps, perturb):
     """RK4 with transient FASTSIM; the memory (traction, slip, memory as the kernel takes
@@ -136,7 +71,7 @@ def rk4_transient(omega, zeta, Crel, contact, coeffs, friction, spec, traction, 
     patches = []
     for i in range(nc):
         head = int(memory[i, 1])
-        twin = TransientMidpointNumpy(traction.shape[1], traction.shape[2], spec[i, 0],
+        twin = TransientFastsimNumpy(traction.shape[1], traction.shape[2], spec[i, 0],
                                       spec[i, 1] > 0.5)
         twin.p = np.roll(traction[i], -head, axis=1).copy()     # index 0: most upstream
         twin.speed = np.roll(slip[i], -head, axis=1).copy()
