@@ -97,14 +97,7 @@ def _point(i, q, qd, Crel, contact, law, friction, patch_scale):
     xi = contact[i, 3] + v1 / V0
     eta = contact[i, 4] + v2 / V0
     delta = contact[i, 0] - u3
-    F3 = 0.0
-    scale = 0.0
-    if delta > 0.0:
-        root = math.sqrt(delta)
-        F3 = contact[i, 1] * (delta * root)          # C_H delta^1.5
-        scale = patch_scale[i] * root                # (F3 / F30)^(1/3)
-    a = contact[i, 6] * scale
-    b = contact[i, 7] * scale
+    F3, a, b = _hertz(delta, contact[i, 1], contact[i, 6], contact[i, 7], patch_scale[i])
     F1 = 0.0
     F2 = 0.0
     if F3 > 0.0 and int(law[i, 0]) == POLACH:
@@ -252,14 +245,8 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
                 xi = contact[i, 3] + v1 / V0
                 eta = contact[i, 4] + v2 / V0
                 delta = contact[i, 0] - u3
-                F3 = 0.0
-                scale = 0.0
-                if delta > 0.0:
-                    root = math.sqrt(delta)
-                    F3 = contact[i, 1] * (delta * root)      # C_H delta^1.5
-                    scale = patch_scale[i] * root            # (F3 / F30)^(1/3)
-                a = contact[i, 6] * scale
-                b = contact[i, 7] * scale
+                F3, a, b = _hertz(delta, contact[i, 1], contact[i, 6], contact[i, 7],
+                                  patch_scale[i])
                 F1 = 0.0
                 F2 = 0.0
                 if codes[i] == POLACH and F3 > 0.0:
@@ -465,14 +452,8 @@ def integrate_exact_modal(Phi, G0, G1, Crel, Cw_out, Cr_out, contact, law, frict
                 xi = contact[i, 3] + v1 / V0
                 eta = contact[i, 4] + v2 / V0
                 delta = contact[i, 0] - u3
-                F3 = 0.0
-                scale = 0.0
-                if delta > 0.0:
-                    root = math.sqrt(delta)
-                    F3 = contact[i, 1] * (delta * root)      # C_H delta^1.5
-                    scale = patch_scale[i] * root            # (F3 / F30)^(1/3)
-                a = contact[i, 6] * scale
-                b = contact[i, 7] * scale
+                F3, a, b = _hertz(delta, contact[i, 1], contact[i, 6], contact[i, 7],
+                                  patch_scale[i])
                 F1 = 0.0
                 F2 = 0.0
                 if codes[i] == POLACH and F3 > 0.0:
