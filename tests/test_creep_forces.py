@@ -292,6 +292,9 @@ def test_transient_checks_and_snapshots():
     contact.restore(saved)
     b = contact.step(TREAD, 0.0, 0.02, 0.0, 5e-6)
     assert a == b
+    contact.memory = np.zeros(3)             # no room for the strips' ranges
+    with pytest.raises(ValueError, match="3 \\+ 2 n_strips"):
+        contact.step(TREAD, 0.0, 0.02, 0.0, 5e-6)
 
 
 def _transient_scalar(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G, C11, C22, C23, phi,
@@ -374,12 +377,13 @@ def _transient_scalar(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G, C11, C2
 @pytest.mark.parametrize("bound", ["elliptic", "parabolic"])
 @pytest.mark.parametrize("dt", [5e-5, 4e-4])
 def test_transient_kernel_equals_the_plain_scalar_update(friction, bound, dt):
-    """The vectorised transient kernel (interior elements of all strips packed into one
-    branch-free loop, the ring buffer split at its wrap) against the plain scalar update
+    """The vectorised transient kernel (interior elements updated in place in branch-free
+    loops, the ring buffer split at its wrap) against the plain scalar update
     on a patch that grows (to 1.45 a_ref), shrinks, rolls across the lattice's wrap-around
     many times, loses contact (at the step's end, and at mid-step only), with a step
     shorter and longer than the lattice spacing: traction, slip, memory and forces equal
-    to round-off after every call."""
+    to round-off after every call (the kernel zeroes only the slots that left a strip,
+    the plain update every slot not touching it)."""
     from squeal_cli.kernels.fastsim import fastsim_transient_midpoint
     grid = FastsimGrid(8, 10, bound)
     contact = TransientFastsim(grid, friction, V0, TREAD.a)
@@ -402,7 +406,8 @@ def test_transient_kernel_equals_the_plain_scalar_update(friction, bound, dt):
         got = fastsim_transient_midpoint(*end, *mid, *args, *mine)
         want = _transient_scalar(*end, *mid, *args, *ref)
         assert got == pytest.approx(want, rel=1e-12, abs=1e-12 * max(map(abs, want)) + 1e-300)
-        for x, y in zip(mine, ref):
+        # the memory's per-strip ranges are the kernel's own bookkeeping
+        for x, y in zip((*mine[:2], mine[2][:3]), (*ref[:2], ref[2][:3])):
             np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-12 * np.abs(y).max())
         seen = max(seen, np.abs(ref[0]).max())
     assert seen > 0.0

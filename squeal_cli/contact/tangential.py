@@ -198,7 +198,7 @@ class TransientFastsim:
         n_lattice = int(np.ceil(2.0 * self.capacity * self.reference_a / self.spacing)) + 2
         self.traction = np.zeros((self.grid.n_strips, n_lattice, 2))
         self.slip = np.zeros((self.grid.n_strips, n_lattice))
-        self.memory = np.zeros(3)
+        self.memory = np.zeros(3 + 2 * self.grid.n_strips)
 
     def step(self, patch: ContactPatch, xi: float, eta: float, phi: float,
              dt: float) -> CreepForces:

@@ -46,19 +46,20 @@ time-domain kernels; with one patch for both it is ``fastsim_transient_forces``)
 entering and leaving make the force ripple at V0 / spacing and above, by about 1e-3 of
 mu F3 in full sliding (falling as 1 / n_elements); linearise with the steady kernel.
 Memory: ``traction`` (ny, n_lattice, 2) [Pa], ``slip`` (ny, n_lattice) [m/s] and
-``memory`` = [lattice shift in [0, spacing) [m], index of the most upstream element,
-discrete integral of the bound shape of the previous step]. The lattice must be longer
-than the patch (the wrapper checks). Strips scale with b.
+``memory`` (3 + 2 ny, zeros to start) = [lattice shift in [0, spacing) [m], index of the
+most upstream element, discrete integral of the bound shape of the previous step, then
+per strip the first and last lattice positions that touched it]. The lattice must be
+longer than the patch (the wrapper checks). Strips scale with b.
 
-Structure of the transient update (for speed; the same arithmetic as the plain loop,
-tests/test_creep_forces.py): per strip, the lattice positions touching it and, among them,
-the interior ones (inside the patch over the whole step, unclipped by its edges); the
-interior elements of all strips are packed (trial traction, x, yn^2) into one work array
-and projected onto the bound in one branch-free loop that vectorises (sqrt and division
-for every element, then selected; x_eff / a and L_eff excess / dt as products with
-reciprocals, equal to round-off); the few edge elements of each strip take the general
-scalar update; the sums run in lattice order, as in the plain loop. The slots touching
-no strip are zeroed as at most two contiguous ranges (split at the ring buffer's wrap).
+Structure of the transient update (for speed; the arithmetic of the plain loop up to the
+order of the sums, tests/test_creep_forces.py): per strip, the lattice positions touching
+it and, among them, the interior ones (inside the patch over the whole step, unclipped by
+its edges); the interior elements of all strips are updated in place in one branch-free
+loop per contiguous piece of the ring buffer that vectorises, with its sums (sqrt and
+division for every element, then selected; x_eff / a and L_eff excess / dt as products
+with reciprocals; the sums reassociated: equal to round-off); the few edge elements of
+each strip take the general scalar update. Only the slots that touched a strip in the
+previous step and no longer do are zeroed (the others carry no traction already).
 
 Forces are on the body whose creepages are given (the wheel, creepage = (wheel - rail
 velocity) / V0, Eq. 19): F = sum p dA, M3 = sum (x p_y - y p_x) dA.
@@ -267,42 +268,76 @@ def _r2(x, half, inv_a, yn2):
     return 1.0 - (x_eff * inv_a) ** 2 - yn2
 
 
-@njit(cache=True, error_model="numpy")
-def _interior_run(packed, half, inv_a, bound_scale, parabolic, slip_scale):
-    """The traction update of the elements of all strips that are inside the patch over
-    the whole step, unclipped by its edges and with r2 > 0 (the caller checks), with one
-    mu for the patch (bound_scale = mu p_scale), packed one after another, four numbers
-    each: in, the trial traction (p_x, p_y) (the memory minus the step's increment) and
-    the element's x and yn^2; out, the traction (p_x, p_y), its slip speed and its
-    shape x weight. The projection of ``_edge_element`` (inside = 1, lo = x - half,
-    hi = x + half), written without branches (the sqrt and the division taken for every
-    element, then selected) so that it vectorises over one long loop; x_eff / a and
-    L_eff excess / dt as products with inv_a = 1 / a and slip_scale = L_eff / dt (equal
-    to round-off)."""
-    for k in range(packed.shape[0] // 4):
-        px = packed[4 * k]
-        py = packed[4 * k + 1]
-        x = packed[4 * k + 2]
-        yn2 = packed[4 * k + 3]
-        lo = x - half
-        hi = x + half
-        weight = hi - lo
-        x_eff = 0.5 * (lo + hi)
-        r2 = 1.0 - (x_eff * inv_a) ** 2 - yn2
-        shape = r2 if parabolic else math.sqrt(r2)
-        bound = bound_scale * shape
-        # _onto_bound
-        m2 = px * px + py * py
-        over = m2 > bound * bound
-        m = math.sqrt(m2)
-        f = bound / m
-        excess_over = m - bound
-        slip_over = excess_over * slip_scale
-        excess = excess_over if over else 0.0
-        packed[4 * k] = px * f if over else px
-        packed[4 * k + 1] = py * f if over else py
-        packed[4 * k + 2] = slip_over if excess > 0.0 else 0.0
-        packed[4 * k + 3] = shape * weight
+@njit(cache=True, error_model="numpy", fastmath={"reassoc", "nsz"})
+def _interior_update(flat, slip_flat, ranges, sums, head, x_top, spacing, yn, b, gx0, gy0,
+                     g3, travel, inv_a, bound_scale, parabolic, slip_scale):
+    """The traction update of the interior elements of every strip (inside the patch over
+    the whole step, unclipped by its edges and with r2 > 0: lattice positions ia..ib of
+    ``ranges``, the caller checks), with one mu for the patch (bound_scale = mu p_scale):
+    the update of ``_edge_element`` with inside = 1, lo = x - half, hi = x + half,
+    written without branches (the sqrt and the division taken for every element, then
+    selected) and run in place over the at most two contiguous pieces of the ring buffer,
+    so that it vectorises; x_eff / a and L_eff excess / dt as products with
+    inv_a = 1 / a and slip_scale = L_eff / dt. ``sums`` (ny, 4) receives each strip's
+    interior sums of p_x w, p_y w, (x p_y - y p_x) w and shape w. Reassociating the sums
+    (for the vector loop) changes them by round-off only."""
+    ny = yn.shape[0]
+    n = slip_flat.shape[0] // ny
+    half = 0.5 * spacing
+    for j in range(ny):
+        ia = int(ranges[5 * j + 1])
+        ib = int(ranges[5 * j + 2])
+        yn2 = yn[j] * yn[j]
+        y = b * yn[j]
+        gx = gx0 - g3 * y
+        sx = 0.0
+        sy = 0.0
+        sm = 0.0
+        si = 0.0
+        s0 = head + ia
+        if s0 >= n:
+            s0 -= n
+        count = ib + 1 - ia
+        i0 = ia
+        while count > 0:                       # up to the wrap, then from slot 0
+            piece = min(count, n - s0)
+            base = max(j * n + s0, 0)              # >= 0: no negative-index wrap-around
+            for k in range(piece):
+                q = base + k
+                x = x_top - (i0 + k) * spacing
+                px = flat[2 * q] - gx
+                py = flat[2 * q + 1] - (gy0 + g3 * (x + 0.5 * travel))
+                lo = x - half
+                hi = x + half
+                weight = hi - lo
+                x_eff = 0.5 * (lo + hi)
+                r2 = 1.0 - (x_eff * inv_a) ** 2 - yn2
+                shape = r2 if parabolic else math.sqrt(r2)
+                bound = bound_scale * shape
+                # _onto_bound
+                m2 = px * px + py * py
+                over = m2 > bound * bound
+                m = math.sqrt(m2)
+                f = bound / m
+                excess_over = m - bound
+                slip_over = excess_over * slip_scale
+                excess = excess_over if over else 0.0
+                px = px * f if over else px
+                py = py * f if over else py
+                flat[2 * q] = px
+                flat[2 * q + 1] = py
+                slip_flat[q] = slip_over if excess > 0.0 else 0.0
+                sx += px * weight
+                sy += py * weight
+                sm += (x_eff * py - y * px) * weight
+                si += shape * weight
+            count -= piece
+            i0 += piece
+            s0 = 0
+        sums[j, 0] = sx
+        sums[j, 1] = sy
+        sums[j, 2] = sm
+        sums[j, 3] = si
 
 
 @njit(cache=True, error_model="numpy")
@@ -319,12 +354,16 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     the end's. Other arguments as ``fastsim_transient_forces``.
     """
     ny, n = slip.shape
+    if memory.shape[0] < 3 + 2 * ny:
+        raise ValueError("transient FASTSIM: memory needs 3 + 2 n_strips entries")
     # move the lattice by V0 dt; a new, traction-free element enters upstream
     shift = memory[0] + V0 * dt
     head = int(memory[1])
+    moved = 0
     while shift >= spacing:
         shift -= spacing
         head = (head - 1) % n
+        moved += 1
         for j in range(ny):
             traction[j, head, 0] = 0.0
             traction[j, head, 1] = 0.0
@@ -334,6 +373,9 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     if F3 <= 0.0 or a <= 0.0 or b <= 0.0:
         traction[...] = 0.0
         slip[...] = 0.0
+        for j in range(ny):                            # no strip touches the lattice
+            memory[3 + 2 * j] = 0.0
+            memory[4 + 2 * j] = -1.0
         return 0.0, 0.0, 0.0
     mu_patch = patch_friction(friction_kind, mu0, A_ff, B_ff, V0, xi, eta)
     if F3_m <= 0.0 or a_m <= 0.0 or b_m <= 0.0:       # no contact at mid-step: the end's
@@ -355,22 +397,18 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     travel = V0 * dt
     inv_a = 1.0 / a
     inv_spacing = 1.0 / spacing
-    N = ny * n
-    work = np.empty(4 * N + 5 * ny)
-    packed = work[:4 * N]                              # the interior elements
-    ranges = work[4 * N:]                      # first, ia, ib, last, x0 of each strip
-    flat = traction.reshape(2 * N)
-    slip_flat = slip.reshape(N)
-    # pass 1: the lattice positions touching each strip; the others are zeroed; the
-    # interior elements packed for one vectorised update
-    m = 0
+    work = np.empty(9 * ny)
+    ranges = work[:5 * ny]                     # first, ia, ib, last, x0 of each strip
+    sums = work[5 * ny:].reshape(ny, 4)        # each strip's interior sums
+    flat = traction.reshape(2 * ny * n)
+    slip_flat = slip.reshape(ny * n)
+    # pass 1: the lattice positions touching each strip and, among them, the interior ones;
+    # the slots that touched the strip in the previous step and no longer do are zeroed
     for j in range(ny):
-        y = b * yn[j]
         yn2 = yn[j] * yn[j]
         x0 = a * math.sqrt(1.0 - yn2)
-        gx = gx0 - g3 * y
         # the lattice positions i (x = x_top - i spacing) touching the strip: first and last,
-        # found from an estimate with the exact tests below; the rest is zeroed
+        # found from an estimate with the exact tests below
         first = min(max(int((x_top - half - x0) * inv_spacing), 0), n)
         while first > 0 and not x_top - (first - 1) * spacing - half >= x0:
             first -= 1
@@ -381,19 +419,26 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
             last += 1
         while last >= first and x_top - last * spacing + half <= -x0:
             last -= 1
-        touching = last + 1 - first
-        start = head + last + 1                        # the others carry no traction
-        if start >= n:
-            start -= n
-        stop = min(start + n - touching, n)            # up to the wrap, then from 0
-        for s in range(start, stop):
+        # the previous step's range, in this step's positions (the slots moved on past
+        # the lattice's end have been zeroed as the new upstream elements)
+        old_first = int(memory[3 + 2 * j]) + moved
+        old_last = min(int(memory[4 + 2 * j]) + moved, n - 1)
+        for i in range(old_first, min(old_last, first - 1) + 1):
+            s = head + i
+            if s >= n:
+                s -= n
             traction[j, s, 0] = 0.0
             traction[j, s, 1] = 0.0
             slip[j, s] = 0.0
-        for s in range(start + n - touching - stop):
+        for i in range(max(old_first, last + 1), old_last + 1):
+            s = head + i
+            if s >= n:
+                s -= n
             traction[j, s, 0] = 0.0
             traction[j, s, 1] = 0.0
             slip[j, s] = 0.0
+        memory[3 + 2 * j] = first
+        memory[4 + 2 * j] = last
         # interior [ia, ib]: inside the patch over the whole step, unclipped by its edges
         ia = first
         while ia <= last:
@@ -415,28 +460,14 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
         ranges[5 * j + 2] = ib
         ranges[5 * j + 3] = last
         ranges[5 * j + 4] = x0
-        s = head + ia
-        if s >= n:
-            s -= n
-        for i in range(ia, ib + 1):
-            q = j * n + s
-            x = x_top - i * spacing
-            packed[4 * m] = flat[2 * q] - gx
-            packed[4 * m + 1] = flat[2 * q + 1] - (gy0 + g3 * (x + 0.5 * travel))
-            packed[4 * m + 2] = x
-            packed[4 * m + 3] = yn2
-            m += 1
-            s += 1
-            if s == n:
-                s = 0
-    # pass 2: the interior elements of all strips in one loop
-    _interior_run(packed[:4 * m], half, inv_a, mu_patch * p_scale, parabolic, L_eff / dt)
-    # pass 3, in lattice order: the edge elements, the interior written back, the sums
+    # pass 2: the interior elements of all strips, in place
+    _interior_update(flat, slip_flat, ranges, sums, head, x_top, spacing, yn, b, gx0, gy0, g3,
+                     travel, inv_a, mu_patch * p_scale, parabolic, L_eff / dt)
+    # pass 3: the edge elements and the sums, strip by strip
     F1 = 0.0
     F2 = 0.0
     M3 = 0.0
     integral = 0.0
-    m = 0
     for j in range(ny):
         y = b * yn[j]
         yn2 = yn[j] * yn[j]
@@ -446,9 +477,10 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
         ib = int(ranges[5 * j + 2])
         last = int(ranges[5 * j + 3])
         x0 = ranges[5 * j + 4]
-        sx = 0.0
-        sy = 0.0
-        sm = 0.0
+        sx = sums[j, 0]
+        sy = sums[j, 1]
+        sm = sums[j, 2]
+        integral += sums[j, 3]
         for i in range(first, ia):                     # the leading edge
             here = head + i
             if here >= n:
@@ -457,29 +489,6 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
                 traction, slip, j, here, x_top - i * spacing, x0, a, yn2, y, half, travel, gx,
                 gy0, g3, local, mu_patch, mu0, A_ff, B_ff, p_scale, parabolic, L_eff, dt, sx,
                 sy, sm, integral)
-        s = head + ia
-        if s >= n:
-            s -= n
-        for i in range(ia, ib + 1):                    # the interior
-            q = j * n + s
-            x = x_top - i * spacing
-            lo = x - half
-            hi = x + half
-            weight = hi - lo
-            x_eff = 0.5 * (lo + hi)
-            px = packed[4 * m]
-            py = packed[4 * m + 1]
-            flat[2 * q] = px
-            flat[2 * q + 1] = py
-            slip_flat[q] = packed[4 * m + 2]
-            integral += packed[4 * m + 3]
-            sx += px * weight
-            sy += py * weight
-            sm += (x_eff * py - y * px) * weight
-            m += 1
-            s += 1
-            if s == n:
-                s = 0
         for i in range(ib + 1, last + 1):              # the trailing edge
             here = head + i
             if here >= n:
