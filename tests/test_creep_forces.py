@@ -297,6 +297,26 @@ def test_transient_checks_and_snapshots():
         contact.step(TREAD, 0.0, 0.02, 0.0, 5e-6)
 
 
+@pytest.mark.parametrize("friction", [CONST, LOCAL])
+def test_transient_settle_is_repeated_steps_averaged_over_a_lattice_shift(friction):
+    """settle() (one compiled loop) against step() called from Python as often, and the
+    mean of the last lattice shift's forces; the memory left equal too."""
+    grid = FastsimGrid(10, 14)
+    looped = TransientFastsim(grid, friction, V0, TREAD.a)
+    settled = TransientFastsim(grid, friction, V0, TREAD.a)
+    dt = 2e-5
+    steps = int(np.ceil(3.0 * 2.0 * TREAD.a / (V0 * dt)))
+    period = int(np.ceil(looped.spacing / (V0 * dt)))
+    assert 1 < period < steps
+    forces = [looped.step(TREAD, 2e-4, 0.004, 0.3, dt) for _ in range(steps)]
+    want = np.mean([(f.F1, f.F2) for f in forces[-period:]], axis=0)
+    got = settled.settle(TREAD, 2e-4, 0.004, 0.3, dt)
+    np.testing.assert_allclose(got, want, rtol=1e-12)
+    np.testing.assert_array_equal(settled.traction, looped.traction)
+    np.testing.assert_array_equal(settled.memory, looped.memory)
+    assert abs(got[1]) > 0.1 * friction.mu0 * TREAD.F3      # a real, built-up force
+
+
 def _transient_scalar(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G, C11, C22, C23, phi,
                       friction_kind, mu0, A_ff, B_ff, V0, yn, parabolic, spacing, dt, traction,
                       slip, memory):

@@ -256,14 +256,8 @@ def simulate(point: PointModel, case, duration: float | None = None,
             contact_t.traction = traction[i]
             contact_t.slip = slip[i]
             contact_t.memory = memory[i]
-            steps = int(np.ceil(3 * 2 * s.at_load.a / (point.V0 * td.dt_s)))
-            period = max(1, int(np.ceil(contact_t.spacing / (point.V0 * td.dt_s))))  # one shift
-            history = np.zeros((period, 2))
-            for k in range(steps):
-                forces = contact_t.step(patch, s.xi, s.eta, s.phi, td.dt_s)
-                history[k % period] = forces.F1, forces.F2
-            # f0: the mean over a lattice period, so the ripple averages out of the offset
-            contact[i, 8], contact[i, 9] = history.mean(axis=0)
+            # f0: the settled memory's mean over a lattice period (the ripple averages out)
+            contact[i, 8], contact[i, 9] = contact_t.settle(patch, s.xi, s.eta, s.phi, td.dt_s)
     p = td.perturbation
     perturb = np.array([0 if p.contact_point == "I" or nc == 1 else 1, _DIRECTIONS[p.direction],
                         p.force_N * perturbation_scale, p.start_s, p.duration_s,

@@ -32,7 +32,8 @@ import numpy as np
 
 from squeal_cli.contact.friction import FrictionLaw
 from squeal_cli.contact.kalker import CreepCoefficients, creep_coefficients
-from squeal_cli.kernels.fastsim import fastsim_forces, fastsim_transient_forces
+from squeal_cli.kernels.fastsim import (fastsim_forces, fastsim_transient_forces,
+                                        fastsim_transient_settle)
 from squeal_cli.kernels.polach import polach_forces
 
 CreepLaw = Literal["fastsim", "fastsim-transient", "polach"]
@@ -203,19 +204,39 @@ class TransientFastsim:
     def step(self, patch: ContactPatch, xi: float, eta: float, phi: float,
              dt: float) -> CreepForces:
         """Advance the patch by dt [s] > 0 at the given creepages; forces at the end."""
-        if not dt > 0:
-            raise ValueError("time step must be > 0")
-        if patch.a > self.capacity * self.reference_a:
-            raise ValueError(f"the patch (a = {patch.a * 1e3:.3g} mm) is longer than the lattice "
-                             f"({self.capacity:g} x a_ref = {self.capacity * self.reference_a * 1e3:.3g}"
-                             f" mm): raise the capacity")
-        c = patch.coefficients
+        c = self._checked(patch, dt)
         F1, F2, M3 = fastsim_transient_forces(
             patch.a, patch.b, patch.F3, patch.G, c.C11, c.C22, c.C23, xi, eta, phi,
             self.friction.code, self.friction.mu0, self.friction.A, self.friction.B, self.V0,
             self.grid.yn, self.grid.bound == "parabolic", self.spacing, dt, self.traction,
             self.slip, self.memory)
         return CreepForces(float(F1), float(F2), float(M3))
+
+    def settle(self, patch: ContactPatch, xi: float, eta: float, phi: float, dt: float,
+               rolled_lengths: float = 3.0) -> tuple[float, float]:
+        """Roll the patch ``rolled_lengths`` patch lengths 2a in steps of dt [s] at constant
+        creepages (as repeated :meth:`step`, in one compiled loop) and return the mean
+        forces (F1, F2) [N] over the last lattice shift, so that the ripple at V0 / spacing
+        averages out: the steady forces of a settled memory."""
+        c = self._checked(patch, dt)
+        steps = int(np.ceil(rolled_lengths * 2.0 * patch.a / (self.V0 * dt)))
+        period = max(1, int(np.ceil(self.spacing / (self.V0 * dt))))
+        F1, F2 = fastsim_transient_settle(
+            patch.a, patch.b, patch.F3, patch.G, c.C11, c.C22, c.C23, xi, eta, phi,
+            self.friction.code, self.friction.mu0, self.friction.A, self.friction.B, self.V0,
+            self.grid.yn, self.grid.bound == "parabolic", self.spacing, dt, steps, period,
+            self.traction, self.slip, self.memory)
+        return float(F1), float(F2)
+
+    def _checked(self, patch: ContactPatch, dt: float) -> CreepCoefficients:
+        """Kalker's coefficients of a patch the lattice can carry, for a step dt > 0."""
+        if not dt > 0:
+            raise ValueError("time step must be > 0")
+        if patch.a > self.capacity * self.reference_a:
+            raise ValueError(f"the patch (a = {patch.a * 1e3:.3g} mm) is longer than the lattice "
+                             f"({self.capacity:g} x a_ref = {self.capacity * self.reference_a * 1e3:.3g}"
+                             f" mm): raise the capacity")
+        return patch.coefficients
 
     def snapshot(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """A copy of the patch memory."""

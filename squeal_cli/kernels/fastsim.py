@@ -220,6 +220,23 @@ def fastsim_transient_forces(a, b, F3, G, C11, C22, C23, xi, eta, phi, friction_
                                       spacing, dt, traction, slip, memory)
 
 
+@njit(cache=True)
+def fastsim_transient_settle(a, b, F3, G, C11, C22, C23, xi, eta, phi, friction_kind, mu0,
+                             A_ff, B_ff, V0, yn, parabolic, spacing, dt, steps, period,
+                             traction, slip, memory):
+    """Roll the patch ``steps`` steps of dt [s] at constant inputs (arguments as
+    ``fastsim_transient_forces``) and return the mean creep forces (F1, F2) over the last
+    ``period`` steps (with fewer steps than that, the missing ones count as zero)."""
+    history = np.zeros((period, 2))
+    for k in range(steps):
+        F1, F2, _ = fastsim_transient_forces(a, b, F3, G, C11, C22, C23, xi, eta, phi,
+                                             friction_kind, mu0, A_ff, B_ff, V0, yn, parabolic,
+                                             spacing, dt, traction, slip, memory)
+        history[k % period, 0] = F1
+        history[k % period, 1] = F2
+    return history[:, 0].sum() / period, history[:, 1].sum() / period
+
+
 @njit(cache=True, inline="always")
 def _edge_element(traction, slip, j, here, x, x0, a, yn2, y, half, travel, gx, gy0, g3, local,
                   mu_patch, mu0, A_ff, B_ff, p_scale, parabolic, L_eff, dt, sx, sy, sm,
