@@ -86,6 +86,10 @@ def _sweep(case, sets, output, jobs, rerun_failed, force, rebuild, backend, sche
     click.echo(f"{plan.loaded.name}: {summary.total} points, {summary.skipped} already stored, "
                f"{summary.ran} run ({counts}) in {summary.wall_s:.1f} s on {n_jobs} worker(s)")
     click.echo(f"results: {out}")
+    if summary.other_code:
+        click.echo(f"warning: {summary.other_code} of the {summary.skipped} points kept from "
+                   f"{out} were computed by another version of squeal's code (column "
+                   f"points/code); run with --force to compute them again", err=True)
     if summary.interrupted:
         click.echo(f"interrupted: {summary.stored} of {summary.total} points are stored in {out}; "
                    f"run the same command to resume", err=True)

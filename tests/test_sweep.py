@@ -105,6 +105,29 @@ def test_rerun_skips_stored_points_and_rebuild_matches(smoke_run):
             assert np.array_equal(a[k], b[k], equal_nan=nan_ok), k
 
 
+def test_resume_says_which_kept_points_other_code_computed(smoke_run, tmp_path):
+    """Every point records the digest of the code that computed it; a resumed sweep keeps
+    the points computed by other code and says how many there are."""
+    import shutil
+
+    from squeal_cli.sweep.code import code_digest
+    out, _ = smoke_run
+    copy = tmp_path / "copy.h5"
+    shutil.copytree(out.with_name(out.name + ".points"), copy.with_name(copy.name + ".points"))
+    points, _, _ = tables(out)
+    assert set(points["code"].astype(str)) == {code_digest()}
+    same = squeal("sweep", SMOKE, "-o", copy, "--quiet")
+    assert same.returncode == 0 and "warning" not in same.stderr
+    for path in sorted(copy.with_name(copy.name + ".points").glob("*.json"))[:3]:
+        record = json.loads(path.read_text())
+        record["code"] = "0123456789ab"              # computed by another version
+        path.write_text(json.dumps(record))
+    again = squeal("sweep", SMOKE, "-o", copy, "--quiet")
+    assert again.returncode == 0 and "8 already stored, 0 run" in again.stdout
+    assert "warning: 3 of the 8 points kept" in again.stderr and "--force" in again.stderr
+    assert sorted(tables(copy)[0]["code"].astype(str)).count("0123456789ab") == 3
+
+
 def test_killed_sweep_resumes_without_losing_or_duplicating_points(smoke_run, tmp_path):
     reference, _ = smoke_run
     out = tmp_path / "killed.h5"

@@ -9,7 +9,9 @@ results file; the parent rebuilds ``results.h5`` from the point files after ever
 so the results file is always complete and a killed sweep loses at most the points that
 were running. Rerunning the same command skips every point already stored (status
 stable, squeal or diverged); failed points rerun with ``rerun_failed``, everything with
-``force``. A lock file refuses a second sweep on the same output while one runs.
+``force``. A lock file refuses a second sweep on the same output while one runs. Each
+record carries the digest of the code that computed it (``sweep.code``): a resumed sweep
+counts the points it keeps that other code computed, and the command says so.
 
 **Point timeout.** A Numba kernel cannot be interrupted from Python (no signal handler
 runs inside nopython code), and killing a pool worker from the parent breaks the pool
@@ -47,6 +49,8 @@ import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+
+from squeal_cli.sweep.code import code_digest
 
 DONE = ("stable", "squeal", "diverged")
 
@@ -86,7 +90,7 @@ def _new_record(point) -> dict:
         "normal_load_II_kN": contact.II.normal_load_kN if contact.II is not None else None,
         "lateral_position_I_mm": contact.I.lateral_position_mm,
         "angle_of_attack_deg": point.steady.angle_of_attack_deg,
-        "status": "failed", "reason": "", "cea": [], "td": None,
+        "status": "failed", "reason": "", "cea": [], "td": None, "code": code_digest(),
     }
 
 
@@ -339,6 +343,7 @@ class SweepSummary:
     wall_s: float
     interrupted: bool = False
     stored: int = 0                 # points of the plan in the results file at the end
+    other_code: int = 0             # points kept from the results file, computed by other code
 
 
 class SweepLock:
@@ -464,6 +469,10 @@ def run_sweep(plan, output: Path, jobs: int, rerun_failed: bool = False, force: 
             if force or record is None or (record["status"] == "failed" and rerun_failed):
                 todo.append(p)
         skipped = len(plan.points) - len(todo)
+        running = {p.point_id for p in todo}
+        other_code = sum(1 for p in plan.points if p.point_id in stored
+                         and p.point_id not in running
+                         and stored[p.point_id].get("code") != code_digest())
         counts: dict[str, int] = {}
         interrupted = False
         if todo:
@@ -503,4 +512,4 @@ def run_sweep(plan, output: Path, jobs: int, rerun_failed: bool = False, force: 
             write_results(output, plan, records, wanted)
     return SweepSummary(len(plan.points), skipped, sum(counts.values()), counts,
                         time.perf_counter() - start, interrupted,
-                        sum(1 for p in plan.points if p.point_id in records))
+                        sum(1 for p in plan.points if p.point_id in records), other_code)

@@ -157,6 +157,7 @@ _POINT_COLUMNS = {                          # record key -> (dataset name, units
     "normal_load_I_kN": ("normal_load_I_kN", "kN"), "normal_load_II_kN": ("normal_load_II_kN", "kN"),
     "lateral_position_I_mm": ("lateral_position_I_mm", "mm"),
     "angle_of_attack_deg": ("angle_of_attack_deg", "deg"),
+    "code": ("code", ""),
 }
 _TD_COLUMNS = {
     "status": "", "freq_hz": "Hz", "growth_rate_per_s": "1/s", "axial_rms_m_s": "m/s",
@@ -176,7 +177,8 @@ def write_results(path: str | Path, plan, records: dict, wanted: set | None = No
         /points  point_id, the sweep axes (file units), index, count, status, reason, wall_s,
                  steady_state_entry, table_mu0, mu0_substituted, contact_points,
                  normal_load_I_kN, normal_load_II_kN, lateral_position_I_mm,
-                 angle_of_attack_deg (of the steady-state entry; NaN without one)
+                 angle_of_attack_deg (of the steady-state entry; NaN without one),
+                 code (digest of the code that computed the point, ``sweep.code``)
         /cea     point_id, rank, freq_hz, real_per_s, damping_ratio, label
         /td      point_id, status, freq_hz, growth_rate_per_s, axial/radial rms, peak, dB, ...
         (and in each of the three, the dimension scale ``row``)
