@@ -110,6 +110,33 @@ def test_markdown_page_links_every_figure(smoke_report, tmp_path):
     assert linked == {p.name for p in tmp_path.glob("*.png")} and len(linked) >= 6
 
 
+def test_maps_mark_the_points_with_fewer_contact_points(smoke_report, tmp_path, monkeypatch):
+    """The smoke sweep's gauge 1445 mm has no flange-back contact: on its map those points
+    carry the count "1" below the marker and the legend explains it; a map whose points
+    all have two contact points has neither."""
+    import dataclasses
+
+    from squeal_cli.report import maps
+    figures = []
+    monkeypatch.setattr(maps, "save", lambda fig, path: figures.append(fig) or path)
+    results = data.load_results(smoke_report[0])
+    maps.frequency_maps(results, tmp_path)
+    single = results.points["contact_points"].to_numpy() == 1
+    assert 0 < single.sum() < len(single)
+
+    def marks(fig):
+        return sum(t.get_text() == "1" for ax in fig.axes for t in ax.texts)
+
+    def labels(fig):
+        return [t.get_text() for legend in fig.legends for t in legend.get_texts()]
+    assert marks(figures[0]) == single.sum()
+    assert any(text.startswith("1: one contact point") for text in labels(figures[0]))
+    both = dataclasses.replace(results, points=results.points[~single])
+    maps.frequency_maps(both, tmp_path)
+    assert marks(figures[1]) == 0
+    assert not any(text.startswith("1: one contact point") for text in labels(figures[1]))
+
+
 def test_agreement_classes():
     cea = pd.DataFrame({"point_id": ["a", "a", "b", "c", "d"], "rank": [0, 1, 0, 0, 0],
                         "freq_hz": [535.0, 1600.0, 535.0, 535.0, 900.0],

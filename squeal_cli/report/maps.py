@@ -5,7 +5,9 @@ squeal frequency over two other axes (e.g. μ0 x gauge): a filled circle coloure
 squeal frequency and labelled with it where the point squeals, an open square where it is
 stable (as in Fig. 10), an open circle where CEA finds an unstable eigenvalue but the
 vibration decays in the time domain, a cross where the simulation diverged or the point
-failed. With one axis the frequency itself is the vertical axis.
+failed. With one axis the frequency itself is the vertical axis. Where a map mixes points
+with one and two contact points (the steady state of some has no contact II), the points
+with fewer are marked with their count below the marker.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from squeal_cli.report.style import FREQ_CMAP, MARKERS, save, style
 
 MAX_PANELS = 12
 MAX_FIGURES = 8
+FEWER_COLOUR = "0.3"        # the contact-point count of points with fewer than the others
 
 
 def choose_map_axes(results: Results, x: str | None = None, y: str | None = None,
@@ -101,9 +104,10 @@ def _map_figure(points: pd.DataFrame, results: Results, x, y, panels, vmax, subt
     with style():
         fig, axes = plt.subplots(rows, cols, figsize=(max(6.5, 4.3 * cols + 1.2), 3.4 * rows + 1.4),
                                  squeeze=False, sharex=True, sharey=True, layout="constrained")
+        most = _most_contacts(points)
         for ax, value in zip(axes.flat, panel_values):
             sub = points if value is None else points[points[panels] == value]
-            _panel(ax, sub, x, y, norm, cmap)
+            _panel(ax, sub, x, y, norm, cmap, most)
             if value is not None:
                 ax.set_title(f"{axis_label(panels).split(' [')[0]} = {value:g} "
                              f"{_unit(panels)}".strip())
@@ -121,6 +125,10 @@ def _map_figure(points: pd.DataFrame, results: Results, x, y, panels, vmax, subt
         if _growing(points).any():
             handles.append(Line2D([], [], ls="", marker="$*$", color="k", ms=7,
                                   label="* limit cycle not reached by the end of the run"))
+        if most > 1 and (points["contact_points"] < most).any():
+            handles.append(Line2D([], [], ls="", marker="$1$", color=FEWER_COLOUR, ms=6,
+                                  label="1: one contact point (its steady state has no "
+                                        "contact II)"))
         fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 4),
                    frameon=False)
         source = ("limit cycle; CEA where no time domain" if "td_status" in points
@@ -151,7 +159,16 @@ def _unit(axis: str) -> str:
     return label.split("[")[-1].rstrip("]") if "[" in label and "[-]" not in label else ""
 
 
-def _panel(ax, points: pd.DataFrame, x, y, norm, cmap) -> None:
+def _most_contacts(points: pd.DataFrame) -> float:
+    """The largest number of contact points among the map's points (0 without the column)."""
+    if "contact_points" not in points or not points["contact_points"].notna().any():
+        return 0.0
+    return float(points["contact_points"].max())
+
+
+def _panel(ax, points: pd.DataFrame, x, y, norm, cmap, most: float = 0.0) -> None:
+    """One panel: a marker per point (see the module docstring), the squeal frequency
+    above it, and its contact-point count below it where that is fewer than ``most``."""
     for row in points.to_dict("records"):
         kind = outcome(row)
         px = row[x]
@@ -168,6 +185,11 @@ def _panel(ax, points: pd.DataFrame, x, y, norm, cmap) -> None:
             star = "*" if str(row.get("reason", "")).startswith("growing") else ""
             ax.annotate(f"{freq:.0f}{star}", (px, py), textcoords="offset points", xytext=(0, 7),
                         ha="center", fontsize=7)
+        contacts = row.get("contact_points")
+        if contacts is not None and np.isfinite(contacts) and contacts < most:
+            ax.annotate(f"{int(contacts)}", (px, py), textcoords="offset points",
+                        xytext=(0, -8), ha="center", va="top", fontsize=7,
+                        color=FEWER_COLOUR)
 
 
 def _ticks(ax, points, x, y) -> None:
