@@ -144,6 +144,46 @@ def test_killed_sweep_resumes_without_losing_or_duplicating_points(smoke_run, tm
     np.testing.assert_allclose(got[1]["freq_hz"][order_g], ref[1]["freq_hz"][order_r], rtol=1e-9)
 
 
+WARM_THEN_RUN = """
+import sys
+from numba.core.registry import CPUDispatcher
+from squeal_cli.config import load_case
+from squeal_cli.plan import build_plan
+from squeal_cli.sweep.runner import POINT_MODULES, run_point, warmup
+import importlib
+import squeal_cli.kernels.fastsim, squeal_cli.kernels.polach, squeal_cli.kernels.timedomain
+for name in POINT_MODULES:
+    importlib.import_module(name)
+kernels = [getattr(m, k) for m in (squeal_cli.kernels.fastsim, squeal_cli.kernels.polach,
+                                   squeal_cli.kernels.timedomain) for k in dir(m)]
+kernels = [k for k in kernels if isinstance(k, CPUDispatcher)]
+warmup()
+before = {k.py_func.__qualname__: set(k.signatures) for k in kernels}
+for law in ("fastsim-transient", "polach", "fastsim"):
+    for integrator in ("rk4", "exact-modal"):
+        sets = {"creep_force.law": (law, law), "analysis.time_domain.integrator":
+                (integrator, integrator), "analysis.time_domain.duration_s": (0.004, "0.004")}
+        plan = build_plan(load_case(sys.argv[1], sets))
+        for point in plan.points[:4:3]:          # one and two contact points
+            record = run_point(plan.loaded, point)
+            assert record["status"] != "failed", record["reason"]
+new = {k.py_func.__qualname__: set(k.signatures) - before[k.py_func.__qualname__]
+       for k in kernels}
+print({k: len(v) for k, v in new.items() if v})
+"""
+
+
+def test_warmup_compiles_every_kernel_a_point_runs():
+    """After ``warmup()`` (run in the parent before the pool starts, so that the workers
+    only load the cache) a point compiles nothing more: every law, both integrators, one
+    and two contact points (a fresh process)."""
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+    result = subprocess.run([sys.executable, "-c", WARM_THEN_RUN, str(SMOKE)], cwd=REPO,
+                            env=env, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().splitlines()[-1] == "{}", result.stdout
+
+
 def test_a_second_sweep_on_the_same_output_is_refused(tmp_path):
     from squeal_cli.sweep.runner import SweepLock
     out = tmp_path / "locked.h5"

@@ -278,7 +278,7 @@ def _edge_element(traction, slip, j, here, x, x0, a, yn2, y, half, travel, gx, g
 @njit(cache=True, inline="always")
 def _r2(x, half, inv_a, yn2):
     """1 - (x_eff / a)^2 - yn^2 of an unclipped element centred at x, as in
-    ``_interior_run``."""
+    ``_interior_update``."""
     lo = x - half
     hi = x + half
     x_eff = 0.5 * (lo + hi)

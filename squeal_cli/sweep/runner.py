@@ -386,7 +386,9 @@ def warmup() -> float:
     law = FrictionLaw("falling", 0.45)
     creep_forces("fastsim", patch, 0.0, 0.05, 0.1, law, 2.8, FastsimGrid(4, 4))
     creep_forces("polach", patch, 0.0, 0.05, 0.1, law, 2.8)
-    TransientFastsim(FastsimGrid(4, 4), law, 2.8, 4e-3).step(patch, 0.0, 0.05, 0.1, 5e-6)
+    transient = TransientFastsim(FastsimGrid(4, 4), law, 2.8, 4e-3)
+    transient.step(patch, 0.0, 0.05, 0.1, 5e-6)
+    transient.settle(patch, 0.0, 0.05, 0.1, 5e-6, rolled_lengths=0.1)
     from squeal_cli.kernels import timedomain as kernel
     n, nc = 2, 1
     grid = FastsimGrid(4, 4)
@@ -394,7 +396,10 @@ def warmup() -> float:
     args = (np.ones(n) * 3e3, np.full(n, 0.01), np.zeros((3 * nc, n)), np.zeros((3 * nc, n)),
             np.zeros((3 * nc, n)), np.array([[1e-5, 1e10, 1e4, 0, 0.05, 0, 4e-3, 3e-3, 0, 0, 8e10, 2.8]]),
             np.array([[0.0, 4.0, 4.0, 1.5]]), np.array([1.0, 0.45, 0.4, 0.6]), packed,
-            np.array([[1e-3, 0.0]]), np.zeros((nc, 4, 4, 2)), np.zeros((nc, 4, 4)), np.zeros((nc, 3)))
+            np.array([[1e-3, 0.0]]), np.zeros((nc, 4, 4, 2)), np.zeros((nc, 4, 4)),
+            np.zeros((nc, 3 + 2 * 4)))
+    kernel.contact_forces(np.zeros(n), np.zeros(n), *args[2:3], *args[5:9], np.zeros((4, 4, 3)),
+                          np.zeros(3 * nc), np.zeros((nc, 6)))     # simulate's steady forces
     traces = np.zeros((3, 13))
     kernel.integrate(*args, 5e-6, 2, 1, np.zeros(6), False, 10.0, traces)
     kernel.integrate_exact_modal(np.zeros((n, 2, 2)), np.zeros((n, 2)), np.zeros((n, 2)), *args[2:],
