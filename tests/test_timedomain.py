@@ -196,7 +196,8 @@ def test_halving_the_time_step_changes_the_limit_cycle_little():
 @pytest.mark.parametrize("integrator", ["rk4", "exact-modal"])
 def test_halving_the_time_step_changes_the_transient_limit_cycle_little(integrator):
     """Transient FASTSIM, advanced once per step with the mid-step creepage and the bound
-    at the step's end, is second order in dt: on case b at the paper's 5e-6 s, dt / 2
+    at the step's end, is coupled to second order in dt (a small first-order term of the
+    law remains, docs/dynamics.md): on case b at the paper's 5e-6 s, dt / 2
     changes the frequency by < 0.2 % and the levels by < 2 % (measured 0.005 % and 0.2 %;
     with the force held over the step 0.05 % and 3.5 %)."""
     def run(dt):
