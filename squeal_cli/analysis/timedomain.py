@@ -247,7 +247,7 @@ def simulate(point: PointModel, case, duration: float | None = None,
     n_lattice = max(t.traction.shape[1] for t in transients)
     traction = np.zeros((nc, grid.n_strips, n_lattice, 2))
     slip = np.zeros((nc, grid.n_strips, n_lattice))
-    memory = np.zeros((nc, 3 + 2 * grid.n_strips))
+    memory = np.zeros((nc, transients[0].memory.size))    # as TransientFastsim.memory
     spec = np.zeros((nc, 2))
     if code == kernel.TRANSIENT_FASTSIM:
         for i, (s, patch, contact_t) in enumerate(zip(point.contacts, patches, transients)):

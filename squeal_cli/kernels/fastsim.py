@@ -437,23 +437,19 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
         while last >= first and x_top - last * spacing + half <= -x0:
             last -= 1
         # the previous step's range, in this step's positions (the slots moved on past
-        # the lattice's end have been zeroed as the new upstream elements)
+        # the lattice's end have been zeroed as the new upstream elements), is zeroed
+        # upstream and downstream of [first, last]
         old_first = int(memory[3 + 2 * j]) + moved
         old_last = min(int(memory[4 + 2 * j]) + moved, n - 1)
-        for i in range(old_first, min(old_last, first - 1) + 1):
-            s = head + i
-            if s >= n:
-                s -= n
-            traction[j, s, 0] = 0.0
-            traction[j, s, 1] = 0.0
-            slip[j, s] = 0.0
-        for i in range(max(old_first, last + 1), old_last + 1):
-            s = head + i
-            if s >= n:
-                s -= n
-            traction[j, s, 0] = 0.0
-            traction[j, s, 1] = 0.0
-            slip[j, s] = 0.0
+        for lo, hi in ((old_first, min(old_last, first - 1) + 1),
+                       (max(old_first, last + 1), old_last + 1)):
+            for i in range(lo, hi):
+                s = head + i
+                if s >= n:
+                    s -= n
+                traction[j, s, 0] = 0.0
+                traction[j, s, 1] = 0.0
+                slip[j, s] = 0.0
         memory[3 + 2 * j] = first
         memory[4 + 2 * j] = last
         # interior [ia, ib]: inside the patch over the whole step, unclipped by its edges
@@ -498,22 +494,15 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
         sy = sums[j, 1]
         sm = sums[j, 2]
         integral += sums[j, 3]
-        for i in range(first, ia):                     # the leading edge
-            here = head + i
-            if here >= n:
-                here -= n
-            sx, sy, sm, integral = _edge_element(
-                traction, slip, j, here, x_top - i * spacing, x0, a, yn2, y, half, travel, gx,
-                gy0, g3, local, mu_patch, mu0, A_ff, B_ff, p_scale, parabolic, L_eff, dt, sx,
-                sy, sm, integral)
-        for i in range(ib + 1, last + 1):              # the trailing edge
-            here = head + i
-            if here >= n:
-                here -= n
-            sx, sy, sm, integral = _edge_element(
-                traction, slip, j, here, x_top - i * spacing, x0, a, yn2, y, half, travel, gx,
-                gy0, g3, local, mu_patch, mu0, A_ff, B_ff, p_scale, parabolic, L_eff, dt, sx,
-                sy, sm, integral)
+        for lo, hi in ((first, ia), (ib + 1, last + 1)):    # the leading, trailing edge
+            for i in range(lo, hi):
+                here = head + i
+                if here >= n:
+                    here -= n
+                sx, sy, sm, integral = _edge_element(
+                    traction, slip, j, here, x_top - i * spacing, x0, a, yn2, y, half, travel,
+                    gx, gy0, g3, local, mu_patch, mu0, A_ff, B_ff, p_scale, parabolic, L_eff,
+                    dt, sx, sy, sm, integral)
         F1 += sx
         F2 += sy
         M3 += sm

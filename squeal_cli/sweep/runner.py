@@ -397,7 +397,7 @@ def warmup() -> float:
             np.zeros((3 * nc, n)), np.array([[1e-5, 1e10, 1e4, 0, 0.05, 0, 4e-3, 3e-3, 0, 0, 8e10, 2.8]]),
             np.array([[0.0, 4.0, 4.0, 1.5]]), np.array([1.0, 0.45, 0.4, 0.6]), packed,
             np.array([[1e-3, 0.0]]), np.zeros((nc, 4, 4, 2)), np.zeros((nc, 4, 4)),
-            np.zeros((nc, 3 + 2 * 4)))
+            np.zeros((nc, transient.memory.size)))
     kernel.contact_forces(np.zeros(n), np.zeros(n), *args[2:3], *args[5:9], np.zeros((4, 4, 3)),
                           np.zeros(3 * nc), np.zeros((nc, 6)))     # simulate's steady forces
     traces = np.zeros((3, 13))
@@ -469,15 +469,14 @@ def run_sweep(plan, output: Path, jobs: int, rerun_failed: bool = False, force: 
         stored = read_point_files(directory)
         wanted = {p.point_id for p in plan.points}
         todo = []
+        other_code = 0                  # kept points that other code computed
         for p in plan.points:
             record = stored.get(p.point_id)
             if force or record is None or (record["status"] == "failed" and rerun_failed):
                 todo.append(p)
+            elif record.get("code") != code_digest():
+                other_code += 1
         skipped = len(plan.points) - len(todo)
-        running = {p.point_id for p in todo}
-        other_code = sum(1 for p in plan.points if p.point_id in stored
-                         and p.point_id not in running
-                         and stored[p.point_id].get("code") != code_digest())
         counts: dict[str, int] = {}
         interrupted = False
         if todo:
