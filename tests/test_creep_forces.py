@@ -317,98 +317,25 @@ def test_transient_settle_is_repeated_steps_averaged_over_a_lattice_shift(fricti
     assert abs(got[1]) > 0.1 * friction.mu0 * TREAD.F3      # a real, built-up force
 
 
-def _transient_scalar(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G, C11, C22, C23, phi,
-                      friction_kind, mu0, A_ff, B_ff, V0, yn, parabolic, spacing, dt, traction,
-                      slip, memory):
-    """The transient FASTSIM update written plainly (scalar Python, one element after the
-    other, ring-buffer slot arithmetic, the kernel before it was vectorised): the
-    reference for ``fastsim_transient_midpoint``."""
-    from squeal_cli.kernels.fastsim import flexibilities, patch_friction
-    from squeal_cli.kernels.friction import FALLING_LOCAL, falling_mu
-    flex, pf, fmu = flexibilities.py_func, patch_friction.py_func, falling_mu.py_func
-    ny, n = slip.shape
-    shift = memory[0] + V0 * dt
-    head = int(memory[1])
-    while shift >= spacing:
-        shift -= spacing
-        head = (head - 1) % n
-        traction[:, head] = 0.0
-        slip[:, head] = 0.0
-    memory[0], memory[1] = shift, head
-    if F3 <= 0.0 or a <= 0.0 or b <= 0.0:
-        traction[...] = 0.0
-        slip[...] = 0.0
-        return 0.0, 0.0, 0.0
-    mu_patch = pf(friction_kind, mu0, A_ff, B_ff, V0, xi, eta)
-    if F3_m <= 0.0 or a_m <= 0.0 or b_m <= 0.0:
-        a_m, b_m, F3_m, xi_m, eta_m = a, b, F3, xi, eta
-    mu_m = pf(friction_kind, mu0, A_ff, B_ff, V0, xi_m, eta_m)
-    L1, L2, L3, L_eff = flex(a_m, b_m, F3_m, G, C11, C22, C23, xi_m, eta_m, phi, mu_m)
-    gx0, gy0, g3 = V0 * dt * xi_m / L1, V0 * dt * eta_m / L2, V0 * dt * phi / L3
-    shape_integral = memory[2]
-    if shape_integral <= 0.0:
-        shape_integral = math.pi / 2.0 if parabolic else 2.0 * math.pi / 3.0
-    p_scale = F3 / (a * b * shape_integral)
-    x_top = 0.5 * (n - 1) * spacing - shift
-    half, travel = 0.5 * spacing, V0 * dt
-    F1 = F2 = M3 = integral = 0.0
-    for j in range(ny):
-        y = b * yn[j]
-        x0 = a * math.sqrt(1.0 - yn[j] ** 2)
-        gx = gx0 - g3 * y
-        sx = sy = sm = 0.0
-        for i in range(n):
-            slot = (head + i) % n
-            x = x_top - i * spacing
-            if x - half >= x0 or x + half <= -x0:      # not touching: no traction
-                traction[j, slot] = 0.0
-                slip[j, slot] = 0.0
-                continue
-            if x >= x0:
-                continue
-            lo, hi = max(x - half, -x0), min(x + half, x0)
-            weight, x_eff = hi - lo, 0.5 * (lo + hi)
-            r2 = 1.0 - (x_eff / a) ** 2 - yn[j] ** 2
-            if r2 <= 0.0:
-                continue
-            shape = r2 if parabolic else math.sqrt(r2)
-            integral += shape * weight
-            inside = (x0 - x) / travel if x + travel > x0 else 1.0
-            px = traction[j, slot, 0] - inside * gx
-            py = traction[j, slot, 1] - inside * (gy0 + g3 * (x + 0.5 * travel * inside))
-            mu = fmu(mu0, A_ff, B_ff, slip[j, slot]) if friction_kind == FALLING_LOCAL else mu_patch
-            bound = mu * p_scale * shape
-            m = math.hypot(px, py)
-            excess = 0.0
-            if m > bound:
-                px, py, excess = px * bound / m, py * bound / m, m - bound
-            traction[j, slot] = px, py
-            slip[j, slot] = L_eff * excess / dt if excess > 0.0 else 0.0
-            sx += px * weight
-            sy += py * weight
-            sm += (x_eff * py - y * px) * weight
-        F1, F2, M3 = F1 + sx, F2 + sy, M3 + sm
-    dy = 2.0 * b / ny
-    memory[2] = integral * dy / (a * b)
-    return F1 * dy, F2 * dy, M3 * dy
-
-
 @pytest.mark.parametrize("friction", [CONST, FALLING, LOCAL])
 @pytest.mark.parametrize("bound", ["elliptic", "parabolic"])
 @pytest.mark.parametrize("dt", [5e-5, 4e-4])
-def test_transient_kernel_equals_the_plain_scalar_update(friction, bound, dt):
+def test_transient_kernel_equals_the_numpy_twin_through_growth_wrap_and_loss_of_contact(friction, bound, dt):
     """The vectorised transient kernel (interior elements updated in place in branch-free
-    loops, the ring buffer split at its wrap) against the plain scalar update
+    loops, the ring buffer split at its wrap, only the slots that left a strip zeroed)
+    against the NumPy twin (whole arrays, no ring buffer, every slot not touching zeroed)
     on a patch that grows (to 1.45 a_ref), shrinks, rolls across the lattice's wrap-around
     many times, loses contact (at the step's end, and at mid-step only), with a step
-    shorter and longer than the lattice spacing: traction, slip, memory and forces equal
-    to round-off after every call (the kernel zeroes only the slots that left a strip,
-    the plain update every slot not touching it)."""
+    shorter and longer than the lattice spacing: forces, traction, slip (the ring buffer
+    read from its head), lattice shift and shape integral equal to round-off after every
+    call."""
     from squeal_cli.kernels.fastsim import fastsim_transient_midpoint
     grid = FastsimGrid(8, 10, bound)
     contact = TransientFastsim(grid, friction, V0, TREAD.a)
     mine = (contact.traction, contact.slip, contact.memory)
-    ref = tuple(x.copy() for x in mine)
+    n = contact.traction.shape[1]
+    twin = TransientFastsimNumpy(8, n, contact.spacing, parabolic=bound == "parabolic")
+    np.testing.assert_allclose(twin.yn, grid.yn, rtol=1e-15)
     c = TREAD.coefficients
     steps = 300 if dt < 1e-4 else 90
     seen = 0.0
@@ -420,14 +347,15 @@ def test_transient_kernel_equals_the_plain_scalar_update(friction, bound, dt):
         end = (TREAD.a * s, TREAD.b * s, F3, 0.01 * math.sin(k / 7), 0.004 + 0.05 * (k % 3))
         mid = (TREAD.a * s_m, TREAD.b * s_m, F3_m, 0.01 * math.sin((k - 0.5) / 7),
                0.004 + 0.05 * (k % 3))
-        args = (G, c.C11, c.C22, c.C23, 0.3 - 3.0 * math.sin(k / 11), friction.code,
-                friction.mu0, friction.A, friction.B, V0, grid.yn, bound == "parabolic",
-                contact.spacing, dt)
-        got = fastsim_transient_midpoint(*end, *mid, *args, *mine)
-        want = _transient_scalar(*end, *mid, *args, *ref)
+        law = (G, c.C11, c.C22, c.C23, 0.3 - 3.0 * math.sin(k / 11), friction.code,
+               friction.mu0, friction.A, friction.B, V0)
+        got = fastsim_transient_midpoint(*end, *mid, *law, grid.yn, bound == "parabolic",
+                                         contact.spacing, dt, *mine)
+        want = twin.step_midpoint(end, mid, *law, dt)
         assert got == pytest.approx(want, rel=1e-12, abs=1e-12 * max(map(abs, want)) + 1e-300)
-        # the memory's per-strip ranges are the kernel's own bookkeeping
-        for x, y in zip((*mine[:2], mine[2][:3]), (*ref[:2], ref[2][:3])):
+        along = (int(contact.memory[1]) + np.arange(n)) % n      # lattice order from the head
+        for x, y in ((contact.traction[:, along], twin.p), (contact.slip[:, along], twin.speed),
+                     (contact.memory[[0, 2]], np.array([twin.shift, twin.previous_integral]))):
             np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-12 * np.abs(y).max())
-        seen = max(seen, np.abs(ref[0]).max())
+        seen = max(seen, np.abs(twin.p).max())
     assert seen > 0.0

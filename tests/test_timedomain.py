@@ -27,24 +27,30 @@ def point(case_file, index, sets=None):
     return p, build_point_model(plan.loaded, p.case)
 
 
-def test_kernel_matches_the_numpy_twin():
+def simulate_capturing(model, case, steps):
+    """simulate() over ``steps`` time steps, and the arguments it gave the RK4 kernel
+    (copies taken before the kernel advanced the patch memory in place)."""
     import squeal_cli.analysis.timedomain as td
-    from squeal_cli.kernels import timedomain as kernel
-    from tests.reference.timedomain_numpy import rk4_polach
-    p, model = point("paper_case_b.yaml", 100)
     captured = {}
-    original = kernel.integrate
+    original = td.kernel.integrate
 
     def spy(*args):
-        captured["args"] = args
+        captured["args"] = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
         return original(*args)
     td.kernel.integrate = spy
     try:
-        trace = simulate(model, p.case, duration=300 * p.case.analysis.time_domain.dt_s)
+        trace = simulate(model, case, duration=steps * case.analysis.time_domain.dt_s)
     finally:
         td.kernel.integrate = original
+    return trace, captured["args"]
+
+
+def test_kernel_matches_the_numpy_twin():
+    from tests.reference.timedomain_numpy import rk4_polach
+    p, model = point("paper_case_b.yaml", 100)
+    trace, args = simulate_capturing(model, p.case, 300)
     (omega, zeta, Crel, Cw, Cr, contact, law, friction, grid, spec, traction, slip, memory, dt,
-     n_steps, decimation, perturb, per_step, runaway, traces) = captured["args"]
+     n_steps, decimation, perturb, per_step, runaway, traces) = args
     coeffs = law[:, 1:]
     qd = rk4_polach(omega, zeta, Crel, contact, coeffs, friction, dt, n_steps, perturb)
     wheel = (Cw @ qd.T).T[::decimation]
@@ -76,23 +82,12 @@ def test_transient_kernel_matches_the_numpy_twin():
     """RK4 with transient FASTSIM on the two-contact case b: the memory advanced once per
     step from the mid-step creepage with the bound at the step's end, the creep forces
     F_n, (F_n + F_n+1) / 2, F_n+1 over the stages, as the twin writes it out."""
-    import squeal_cli.analysis.timedomain as td
     from tests.reference.timedomain_numpy import rk4_transient
     law = "fastsim-transient"
     p, model = point("paper_case_b.yaml", 100, {"creep_force.law": (law, law)})
-    captured = {}
-    original = td.kernel.integrate
-
-    def spy(*args):                    # the kernel advances the patch memory in place
-        captured["args"] = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
-        return original(*args)
-    td.kernel.integrate = spy
-    try:
-        trace = simulate(model, p.case, duration=400 * p.case.analysis.time_domain.dt_s)
-    finally:
-        td.kernel.integrate = original
+    trace, args = simulate_capturing(model, p.case, 400)
     (omega, zeta, Crel, Cw, Cr, contact, law_rows, friction, grid, spec, traction, slip, memory,
-     dt, n_steps, decimation, perturb, per_step, runaway, traces) = captured["args"]
+     dt, n_steps, decimation, perturb, per_step, runaway, traces) = args
     qd, forces = rk4_transient(omega, zeta, Crel, contact, law_rows[:, 1:], friction, spec,
                                traction, slip, memory, dt, n_steps, perturb)
     wheel = (Cw @ qd.T).T[::decimation]
@@ -229,22 +224,6 @@ def test_exact_modal_reproduces_the_rk4_limit_cycle(case_file, index, reference_
     assert exact.radial_rms_m_s == pytest.approx(rk4.radial_rms_m_s, rel=0.01)
 
 
-def _captured_arrays(model, case):
-    import squeal_cli.analysis.timedomain as td
-    captured = {}
-    original = td.kernel.integrate
-
-    def spy(*args):
-        captured["args"] = args
-        return original(*args)
-    td.kernel.integrate = spy
-    try:
-        simulate(model, case, duration=2 * case.analysis.time_domain.dt_s)
-    finally:
-        td.kernel.integrate = original
-    return captured["args"]
-
-
 @pytest.mark.parametrize("law, case_file, index, bound", [
     ("polach", "paper_case_a.yaml", 16, "elliptic"), ("polach", "paper_case_b.yaml", 100, "elliptic"),
     ("fastsim", "paper_case_a.yaml", 16, "parabolic"), ("fastsim", "paper_case_b.yaml", 100, "elliptic")])
@@ -259,7 +238,8 @@ def test_time_domain_jacobian_at_rest_is_the_cea_matrix(law, case_file, index, b
     p = plan.points[index]
     model = build_point_model(plan.loaded, p.case)
     cea = complex_eigenvalue_analysis(model, law, bound=bound)
-    (omega, zeta, Crel, _, _, contact, law_rows, friction, grid, *_rest) = _captured_arrays(model, p.case)
+    _, args = simulate_capturing(model, p.case, 2)
+    (omega, zeta, Crel, _, _, contact, law_rows, friction, grid, *_rest) = args
     n = len(omega)
     nc = contact.shape[0]
 
