@@ -240,11 +240,13 @@ def bench_td():
 
 
 def _worker_start(run_id):
-    """In a fresh pool worker: import what a point needs and load the compiled kernels."""
+    """In a fresh pool worker: import what a point needs (the runner's POINT_MODULES) and
+    load the compiled kernels."""
+    import importlib
     t0 = time.perf_counter()
-    import squeal_cli.analysis.cea  # noqa: F401
-    import squeal_cli.analysis.timedomain  # noqa: F401
-    from squeal_cli.sweep.runner import warmup
+    from squeal_cli.sweep.runner import POINT_MODULES, warmup
+    for module in POINT_MODULES:
+        importlib.import_module(module)
     warmup()
     return time.perf_counter() - t0
 
