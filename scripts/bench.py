@@ -77,16 +77,17 @@ def _loop_polach(n, a, b, F3, G, C11, C22, C23):
 # elliptic bound), counted from the source as written: additions, subtractions and
 # multiplications (min, max, compares and selects not counted): extent 4, shape 5, part of
 # the step inside 2, traction increment 9, bound and |p|^2 5, projection 2, slip 2, the four
-# sums 11; and the square roots (shape, |p|) and the division (onto the bound).
-ELEMENT_FLOPS = 40
+# sums 9 (the moment's -y sum p_x w once per strip); and the square roots (shape, |p|) and
+# the division (onto the bound).
+ELEMENT_FLOPS = 38
 ELEMENT_SQRTS = 2
 ELEMENT_DIVISIONS = 1
 
 
 @njit(cache=True)
 def _add_chain(n, x):
-    """n dependent additions: their latency (3 cycles on AMD Zen 3, 4 on Intel since
-    Skylake) gives the clock."""
+    """n dependent additions: their latency (3 cycles on AMD Zen 3 and Zen 4, 4 on Intel
+    since Skylake) gives the clock."""
     for _ in range(n):
         x = x + 1e-9
     return x
@@ -151,7 +152,7 @@ def core_arithmetic(repeats=5):
             times.append(time.perf_counter() - start)
         return statistics.median(times)
     n = 10_000_000
-    clock = 3 * n / best(_add_chain, n, 0.0)          # Zen 3: 3 cycles per dependent add
+    clock = 3 * n / best(_add_chain, n, 0.0)          # Zen 3/4: 3 cycles per dependent add
     x = np.linspace(1.0, 2.0, 512)
     reps = 2000
     fma = 2 * 8 * 16 * len(x) * reps / best(_fma_throughput, x.copy(), reps)
@@ -523,17 +524,22 @@ def transient_arithmetic():
     time per element, the achieved flop rate as a fraction of the core's peak, and the
     arithmetic limit of an element: the slower of its flops at the measured vector
     multiply-add rate and its square roots and division at their vector-loop rate."""
+    from llvmlite import binding
+
+    from squeal_cli.kernels.fastsim import VECTOR_BLOCK
     clock, fma, sqrt_ns, div_ns = core_arithmetic()
-    print(f"core: clock {clock / 1e9:.2f} GHz (from the latency of dependent additions, 3 "
-          f"cycles on AMD Zen 3), nominal peak {16 * clock / 1e9:.0f} Gflop/s (two 4-wide "
-          f"FMA pipes), measured vector multiply-add {fma / 1e9:.1f} Gflop/s; vector loop: "
+    print(f"core ({binding.get_host_cpu_name()}, as LLVM names it): clock {clock / 1e9:.2f} GHz "
+          f"(from the latency of dependent additions, 3 cycles on AMD Zen 3 and 4), nominal "
+          f"peak {16 * clock / 1e9:.0f} Gflop/s (two 256-bit FMA pipes), measured vector multiply-add {fma / 1e9:.1f} Gflop/s; vector loop: "
           f"sqrt {sqrt_ns:.2f} ns, division {div_ns:.2f} ns per element")
     grid = FastsimGrid(25, 25)
     contact = TransientFastsim(grid, FrictionLaw("falling", 0.45), V0, PATCH.a)
     args = (*ARGS, grid.yn, contact.spacing, contact.traction, contact.slip, contact.memory)
     _loop_transient(2000, *args)                              # a rolled-in patch
     ranges = contact.memory[3:].reshape(-1, 2)
-    elements = int(np.sum(ranges[:, 1] - ranges[:, 0] + 1))
+    counts = ranges[:, 1] - ranges[:, 0] + 1
+    elements = int(np.sum(counts))
+    lanes = int(np.sum(np.ceil(counts / VECTOR_BLOCK) * VECTOR_BLOCK))
     rates = [_rate(lambda k: _loop_transient(k, *args), 40_000, repeats=3) for _ in range(3)]
     step_us = 1e6 / statistics.median(rates)
     element_ns = step_us * 1e3 / elements
@@ -543,7 +549,8 @@ def transient_arithmetic():
     limit_ns = max(flops_ns, roots_ns)
     bound = "square roots and division" if roots_ns > flops_ns else "multiply-adds"
     print(f"transient FASTSIM 25x25: {step_us:.2f} us per step, {elements} elements touching "
-          f"the patch, {element_ns:.2f} ns per element ({ELEMENT_FLOPS} flops, "
+          f"the patch ({lanes} updated in whole blocks of {VECTOR_BLOCK}), "
+          f"{element_ns:.2f} ns per touching element ({ELEMENT_FLOPS} flops, "
           f"{ELEMENT_SQRTS} sqrt, {ELEMENT_DIVISIONS} division each): "
           f"{achieved / 1e9:.2f} Gflop/s, {achieved / (16 * clock) * 100:.1f} % of the nominal "
           f"peak; arithmetic limit {limit_ns:.2f} ns per element ({bound}: flops "

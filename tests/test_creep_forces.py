@@ -322,7 +322,8 @@ def test_transient_settle_is_repeated_steps_averaged_over_a_lattice_shift(fricti
 @pytest.mark.parametrize("dt", [5e-5, 4e-4])
 def test_transient_kernel_equals_the_numpy_twin_through_growth_wrap_and_loss_of_contact(friction, bound, dt):
     """The vectorised transient kernel (interior elements updated in place in branch-free
-    loops, the ring buffer split at its wrap, only the slots that left a strip zeroed)
+    loops over whole blocks of VECTOR_BLOCK elements, the ring rolled where the blocks would
+    wrap past its end: 5 and 11 times here; only the slots that left a strip zeroed)
     against the NumPy twin (whole arrays, no ring buffer, every slot not touching zeroed)
     on a patch that grows (to 1.45 a_ref), shrinks, rolls across the lattice's wrap-around
     many times, loses contact (at the step's end, and at mid-step only), with a step

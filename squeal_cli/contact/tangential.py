@@ -32,8 +32,8 @@ import numpy as np
 
 from squeal_cli.contact.friction import FrictionLaw
 from squeal_cli.contact.kalker import CreepCoefficients, creep_coefficients
-from squeal_cli.kernels.fastsim import (fastsim_forces, fastsim_transient_forces,
-                                        fastsim_transient_settle)
+from squeal_cli.kernels.fastsim import (VECTOR_BLOCK, fastsim_forces,
+                                        fastsim_transient_forces, fastsim_transient_settle)
 from squeal_cli.kernels.polach import polach_forces
 
 CreepLaw = Literal["fastsim", "fastsim-transient", "polach"]
@@ -194,7 +194,10 @@ class TransientFastsim:
         if not self.V0 > 0:
             raise ValueError("rolling speed V0 must be > 0")
         self.spacing = 2.0 * self.reference_a / self.grid.n_elements
-        n_lattice = int(np.ceil(2.0 * self.capacity * self.reference_a / self.spacing)) + 2
+        # + 2 for the elements straddling the edges, + VECTOR_BLOCK so that the kernel's
+        # whole vector blocks fit in one piece of the ring (kernels.fastsim._unwrapped)
+        n_lattice = (int(np.ceil(2.0 * self.capacity * self.reference_a / self.spacing))
+                     + 2 + VECTOR_BLOCK)
         self.traction = np.zeros((self.grid.n_strips, n_lattice, 2))
         self.slip = np.zeros((self.grid.n_strips, n_lattice))
         self.memory = np.zeros(3 + 2 * self.grid.n_strips)

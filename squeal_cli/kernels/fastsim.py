@@ -273,7 +273,7 @@ def _edge_element(traction, slip, j, here, x, x0, a, yn2, y, half, travel, gx, g
     return sx, sy, sm, integral
 
 
-@njit(cache=True, error_model="numpy", fastmath={"reassoc", "nsz"})
+@njit(cache=True, error_model="numpy", fastmath={"reassoc", "nsz", "contract"})
 def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, gy0, g3,
                   travel, inv_travel, inv_a, bound_scale, parabolic, slip_scale, skip):
     """The traction update of every lattice element touching each strip (lattice positions
@@ -281,13 +281,14 @@ def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, 
     (bound_scale = mu p_scale): the update of ``_edge_element`` written without branches
     (the clipped extent, the part of the step inside the patch, the sqrt and the division
     taken for every element, the result selected where the element is in contact) and run
-    in place over the at most two contiguous pieces of the ring buffer, so that it
-    vectorises; xs (n,): the lattice positions x_top - i spacing [m] (loaded, not converted
+    in place over the contiguous pieces of the ring buffer (one, as the caller pads the
+    ranges to whole VECTOR_BLOCKs and rolls the ring), so that it vectorises with no
+    scalar remainder (multiply-adds contracted to FMAs, round-off only); xs (n,): the lattice positions x_top - i spacing [m] (loaded, not converted
     from the index: AVX2 has no vector int64-to-double conversion); x_eff / a,
     (x0 - x) / travel and L_eff excess / dt as products with inv_a = 1 / a, inv_travel =
     1 / travel and slip_scale = L_eff / dt (passed in, so that the compiler cannot turn them
     back into divisions). ``sums`` (ny, 4) receives each strip's sums of p_x w, p_y w,
-    (x p_y - y p_x) w and shape w. Reassociating the sums (for the vector loop) changes
+    (x p_y - y p_x) w and shape w (w = 0 out of contact). Reassociating the sums (for the vector loop) changes
     them by round-off only. ``skip``: update nothing (the local law, whose mu differs from
     element to element; docs/dynamics.md says why it is called then)."""
     ny = yn.shape[0]
@@ -323,9 +324,8 @@ def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, 
                 # in contact: centre past the leading edge, inside the ellipse (& not and:
                 # a short-circuit stops the vectorisation)
                 active = (x < x0) & (r2 > 0.0)
-                shape = r2 if parabolic else math.sqrt(max(r2, 0.0))
-                shape = shape if active else 0.0
-                weight = hi - lo if active else 0.0
+                shape = r2 if parabolic else math.sqrt(max(r2, 0.0))   # finite; unused
+                weight = hi - lo if active else 0.0                   # out of contact
                 inside = min(1.0, (x0 - x) * inv_travel)   # the part of the step in contact
                 old_x = flat[2 * q]
                 old_y = flat[2 * q + 1]
@@ -345,15 +345,51 @@ def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, 
                 slip_flat[q] = slip_new if active else slip_flat[q]
                 sx += px * weight
                 sy += py * weight
-                sm += (x_eff * py - y * px) * weight
+                sm += x_eff * py * weight          # minus y sx, after the loop
                 si += shape * weight
             count -= piece
             i0 += piece
             s0 = 0
         sums[j, 0] = sx
         sums[j, 1] = sy
-        sums[j, 2] = sm
+        sums[j, 2] = sm - y * sx
         sums[j, 3] = si
+
+
+# Doubles per vector register with AVX-512 (a multiple of AVX2's 4): transient FASTSIM
+# extends each strip's lattice range to whole blocks of this many elements (downstream,
+# or upstream where the lattice ends). The added elements are out of contact and
+# ``_patch_update`` leaves them as they are, but its vector loop has no scalar remainder,
+# which on strips of 8-26 elements took about a third of the update.
+VECTOR_BLOCK = 8
+
+
+@njit(cache=True)
+def _zero_slots(traction, slip, j, head, first, last):
+    """Zero strip j's traction and slip at lattice positions first..last (slot head + i,
+    mod n); a separate function, so that the caller's loop over the strips, which calls
+    it only when a strip's range shrinks, stays free of stores into the memory."""
+    n = slip.shape[1]
+    for i in range(first, last + 1):
+        s = head + i
+        if s >= n:
+            s -= n
+        traction[j, s, 0] = 0.0
+        traction[j, s, 1] = 0.0
+        slip[j, s] = 0.0
+
+
+@njit(cache=True)
+def _rolled(traction, slip, head, new_head):
+    """Roll the lattice's slots of the ring buffer (in place) so that its head moves from
+    ``head`` to ``new_head``: lattice position i stays at slot head + i (mod n). Returns
+    new_head."""
+    shift = new_head - head
+    for j in range(slip.shape[0]):
+        for c in range(2):
+            traction[j, :, c] = np.roll(traction[j, :, c], shift)
+        slip[j, :] = np.roll(slip[j, :], shift)
+    return new_head
 
 
 @njit(cache=True, error_model="numpy")
@@ -421,40 +457,42 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
         xs[i] = x_top - i * spacing
     # the lattice positions touching each strip; the slots that touched the strip in the
     # previous step and no longer do are zeroed
+    lo_all = n                                 # the blocks' extent over all strips
+    hi_all = -1
     for j in range(ny):
         yn2 = yn[j] * yn[j]
         x0 = a * math.sqrt(1.0 - yn2)
-        # the lattice positions i (x = x_top - i spacing) touching the strip: first and last,
-        # found from an estimate with the exact tests below
-        first = min(max(int((x_top - half - x0) * inv_spacing), 0), n)
-        while first > 0 and not x_top - (first - 1) * spacing - half >= x0:
-            first -= 1
-        while first < n and x_top - first * spacing - half >= x0:
-            first += 1
-        last = min(max(int((x_top + half + x0) * inv_spacing), first - 1), n - 1)
-        while last + 1 < n and not x_top - (last + 1) * spacing + half <= -x0:
-            last += 1
-        while last >= first and x_top - last * spacing + half <= -x0:
-            last -= 1
+        # the lattice positions i (x = x_top - i spacing) touching the strip (x - half < x0
+        # and x + half > -x0): first and last (at a tie within round-off an element of
+        # zero overlap may count or not: either way it adds nothing)
+        first = min(max(math.floor((x_top - half - x0) * inv_spacing) + 1, 0), n)
+        last = min(max(math.ceil((x_top + half + x0) * inv_spacing) - 1, first - 1), n - 1)
         # the previous step's range, in this step's positions (the slots moved on past
         # the lattice's end have been zeroed as the new upstream elements), is zeroed
         # upstream and downstream of [first, last]
         old_first = int(memory[3 + 2 * j]) + moved
         old_last = min(int(memory[4 + 2 * j]) + moved, n - 1)
-        for lo, hi in ((old_first, min(old_last, first - 1) + 1),
-                       (max(old_first, last + 1), old_last + 1)):
-            for i in range(lo, hi):
-                s = head + i
-                if s >= n:
-                    s -= n
-                traction[j, s, 0] = 0.0
-                traction[j, s, 1] = 0.0
-                slip[j, s] = 0.0
+        if old_first < first:
+            _zero_slots(traction, slip, j, head, old_first, min(old_last, first - 1))
+        if old_last > last:
+            _zero_slots(traction, slip, j, head, max(old_first, last + 1), old_last)
         memory[3 + 2 * j] = first
         memory[4 + 2 * j] = last
+        if not local and last >= first:        # whole vector blocks (VECTOR_BLOCK)
+            last = first + min(((last - first) // VECTOR_BLOCK + 1) * VECTOR_BLOCK, n) - 1
+            if last > n - 1:
+                first -= last - (n - 1)
+                last = n - 1
+            lo_all = min(lo_all, first)
+            hi_all = max(hi_all, last)
         ranges[3 * j] = first
         ranges[3 * j + 1] = last
         ranges[3 * j + 2] = x0
+    if lo_all <= hi_all and head + lo_all < n <= head + hi_all:
+        # the blocks wrap past the ring's end: roll it so that they lie in one piece, with
+        # the head as far from slot 0 as that allows (it moves towards 0 as the wheel rolls)
+        head = _rolled(traction, slip, head, n - 1 - hi_all)
+        memory[1] = head
     F1 = 0.0
     F2 = 0.0
     M3 = 0.0
