@@ -1,6 +1,7 @@
 """Benchmarks: ``python scripts/bench.py contact`` (also ``exact``, ``cea``, ``td``,
-``sweep``, and ``scale --points 500,2000,3000,30000 --repeat 3``: Monte-Carlo sweeps
-at scale, not run by default).
+``sweep``, and, not run by default, ``scale --points 500,2000,3000,30000 --repeat 3``:
+Monte-Carlo sweeps at scale, and ``dynamics``: transient FASTSIM's dynamic error map
+against exact transient theory, about 6 minutes).
 
 Prints evaluations per second (median of repeats, one core) of each creep-force law
 as the time integrator calls it: from compiled code, once per contact point and step,
@@ -789,8 +790,50 @@ def bench_scale(counts=(500, 2000, 3000), jobs=2, repeats=1):
               f"{wall[2000] / wall[500] * cea[500] / cea[2000]:.2f}")
 
 
+def bench_dynamics(n_exact=32):
+    """Transient FASTSIM (25 x 25) against exact transient theory (n_exact^2), the paper's
+    tread (case a's patch), V0 10 km/h, dt 5 us: the first harmonic of the lateral force's
+    response to a sinusoidal lateral creepage (5 % of its steady value) and to a sinusoidal
+    normal load (5 %), at 200, 535, 1600 and 3900 Hz, from partial slip to deep sliding
+    (eta 0.002-0.2, spin -0.07 1/m, xi 0), with constant friction (mu 0.45) and Polach's
+    falling friction (Eq. 21: A 0.4, B 0.6 s/m): amplitude and phase errors, the error on
+    the natural scale (``contact.compare.HarmonicComparison``), the steady error, and each
+    law's cost per step in this run (``contact.compare.compare_harmonic``)."""
+    from squeal_cli.contact.compare import compare_harmonic
+    patch = PATCH
+    print(f"transient FASTSIM 25x25 against exact transient {n_exact}x{n_exact}: tread "
+          f"a {patch.a * 1e3:.2f} mm, b {patch.b * 1e3:.2f} mm, F3 {patch.F3 / 1e3:.1f} kN; "
+          f"amplitude error |H_fast|/|H_exact| - 1, phase error [deg], |H_fast - H_exact| "
+          f"over mu F3 / eta (creepage) or mu F3 (load), steady error over mu F3")
+    print(f"{'friction':<10}{'input':<7}{'eta':>7}" + "".join(
+        f"{f'{f:.0f} Hz':>26}" for f in (200, 535, 1600, 3900)) + f"{'steady':>9}")
+    cost = {"fastsim-transient": [0.0, 0], "exact-transient": [0.0, 0]}
+    worst = {}
+    for friction in (FrictionLaw("constant", 0.45), FrictionLaw("falling", 0.45, 0.4, 0.6)):
+        for signal in ("eta", "load"):
+            for eta in (0.002, 0.005, 0.01, 0.05, 0.2):
+                cells, steady = [], 0.0
+                for f in (200.0, 535.0, 1600.0, 3900.0):
+                    c = compare_harmonic(patch, 0.0, eta, -0.07, friction, V0, f, signal,
+                                         n_exact=n_exact)
+                    for r in (c.fast, c.exact):
+                        cost[r.law][0] += r.wall_s
+                        cost[r.law][1] += r.steps
+                    cells.append(f"{c.amplitude_error * 100:+7.1f}% {c.phase_error_deg:+6.1f}° "
+                                 f"{c.scale_error:6.3f}")
+                    steady = c.steady_error
+                    key = (friction.kind, signal, "sliding" if eta >= 0.05 else "onset")
+                    worst[key] = max(worst.get(key, 0.0), c.scale_error)
+                print(f"{friction.kind:<10}{signal:<7}{eta:>7}" + "".join(f"{x:>26}" for x in cells)
+                      + f"{steady * 100:>8.2f}%")
+    print("largest error on the natural scale: " + ", ".join(
+        f"{k[0]} {k[1]} {k[2]} {v:.3f}" for k, v in worst.items()))
+    print("cost per driven step (wall, each through its Python wrapper's step()): " + ", ".join(
+        f"{law} {t / n * 1e6:.0f} us" for law, (t, n) in cost.items()))
+
+
 BENCHMARKS = {"contact": bench_contact, "exact": bench_exact, "cea": bench_cea, "td": bench_td,
-              "sweep": bench_sweep, "scale": bench_scale}
+              "sweep": bench_sweep, "scale": bench_scale, "dynamics": bench_dynamics}
 
 if __name__ == "__main__":
     args = sys.argv[1:]
@@ -803,7 +846,7 @@ if __name__ == "__main__":
         k = args.index("--repeat")
         repeats = int(args[k + 1])
         del args[k:k + 2]
-    names = args or [n for n in BENCHMARKS if n != "scale"]
+    names = args or [n for n in BENCHMARKS if n not in ("scale", "dynamics")]
     unknown = [n for n in names if n not in BENCHMARKS]
     if unknown:
         sys.exit(f"unknown benchmark {unknown}; choose from {sorted(BENCHMARKS)}")

@@ -47,3 +47,73 @@ def test_step_response_of_transient_fastsim_against_exact():
     assert fast.distance_95 / TREAD.a == pytest.approx(0.28, abs=0.03)
     with pytest.raises(ValueError):
         compare_step(TREAD, 0.0, 0.01, 0.0, COULOMB, 2.78, 0.0)
+
+
+# ------------------------------------------ the dynamic response (compare_harmonic)
+
+V0 = 2.78
+FALLING = FrictionLaw("falling", 0.45, 0.4, 0.6)
+
+
+def test_harmonic_response_of_transient_fastsim_is_the_simplified_theory_transfer():
+    """The harmonic machinery against a closed form: transient FASTSIM in adhesion (linear,
+    constant friction, no spin) lags and scales like the exact continuous solution of
+    Kalker's simplified theory (tests/test_creep_forces._linear_transfer) at 200, 1000 and
+    2500 Hz (within 1.5 deg and 2 %, as the kernel's own test)."""
+    from squeal_cli.contact.compare import harmonic_response
+    from squeal_cli.contact.tangential import FastsimGrid, TransientFastsim, creep_forces
+    from tests.test_creep_forces import _linear_transfer
+    grid = FastsimGrid(20, 40)
+    static = -creep_forces("fastsim", TREAD, 0.0, 1e-5, 0.0, COULOMB, V0, grid).F2 / 1e-5
+    for freq in (200.0, 1000.0, 2500.0):
+        contact = TransientFastsim(grid, COULOMB, V0, TREAD.a)
+        r = harmonic_response(contact, "fastsim-transient", TREAD, 0.0, 0.0, 0.0, V0, 2e-6,
+                              freq, "eta", 1e-5)
+        want = _linear_transfer(2 * math.pi * freq, TREAD)
+        got = -r.transfer / static                    # F2 = -slope eta
+        assert abs(got) == pytest.approx(abs(want), rel=0.02)
+        assert math.degrees(abs(math.remainder(math.atan2(got.imag, got.real)
+                                               - math.atan2(want.imag, want.real),
+                                               2 * math.pi))) < 1.5
+
+
+@pytest.mark.parametrize("law", ["fastsim-transient", "exact-transient"])
+def test_load_response_in_full_sliding_is_coulomb(law):
+    """An independent reference for both laws: in full sliding at constant friction the
+    traction sits on the bound mu p_n, so the lateral force follows the load at once,
+    dF2 / (dF3 / F3) = F2 (Coulomb), at 535 and 3900 Hz: within 1 % in amplitude and 1 deg
+    in phase."""
+    from squeal_cli.contact.compare import compare_harmonic
+    for freq in (535.0, 3900.0):
+        c = compare_harmonic(TREAD, 0.0, 0.2, 0.0, COULOMB, V0, freq, "load", n_exact=16)
+        r = c.fast if law == "fastsim-transient" else c.exact
+        want = r.steady[1]
+        assert abs(r.transfer) == pytest.approx(abs(want), rel=0.01)
+        assert abs(math.degrees(math.atan2(r.transfer.imag, -r.transfer.real))) < 1.0
+
+
+def test_transient_fastsim_matches_exact_dynamics_deep_in_sliding_with_falling_friction():
+    """The paper's regime (eta 0.05, spin -0.07 1/m, Polach's falling friction): transient
+    FASTSIM's lateral force against exact transient theory at 535 and 1600 Hz within the
+    issue's 10 % and 10 deg (measured 1-2 % and under 1 deg), steady within 2 % of mu F3;
+    a creepage input and a load input."""
+    from squeal_cli.contact.compare import compare_harmonic
+    for signal in ("eta", "load"):
+        for freq in (535.0, 1600.0):
+            c = compare_harmonic(TREAD, 0.0, 0.05, -0.07, FALLING, V0, freq, signal, n_exact=16)
+            assert abs(c.amplitude_error) < 0.10
+            assert abs(c.phase_error_deg) < 10.0
+            assert c.steady_error < 0.02
+
+
+def test_transient_fastsim_overshoots_exact_dynamics_before_saturation():
+    """What the error map reports (docs/dynamics.md): in partial slip (eta 0.002, a quarter
+    of the saturating creepage) transient FASTSIM's dynamic lateral force at 1600 Hz is
+    1.6-2 times the exact one, its elastic response to a creepage change being about 1.8
+    times the exact elastic shift stiffness (the step response above), although its steady
+    force is within 2 % of mu F3. If a better transient law makes this fail, update the map
+    and this test."""
+    from squeal_cli.contact.compare import compare_harmonic
+    c = compare_harmonic(TREAD, 0.0, 0.002, -0.07, FALLING, V0, 1600.0, "eta", n_exact=32)
+    assert 0.6 < c.amplitude_error < 1.0
+    assert c.steady_error < 0.02

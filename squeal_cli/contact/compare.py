@@ -6,11 +6,16 @@ theory (``contact/exact.py``): what a fast law costs in accuracy.
 * :func:`compare_step`: the response to a step of creepage from a traction-free patch,
   ``fastsim-transient`` against ``exact-transient``: the force after the first step and the
   rolled distance to 95 % of the final force.
+* :func:`compare_harmonic`: the dynamic response about a steady state to a small
+  sinusoidal creepage or normal load, ``fastsim-transient`` against ``exact-transient``:
+  the first harmonic's amplitude and phase (the frequency-dependent creep-force transfer
+  that the CEA's steady slopes leave out), and the steady forces' error.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -112,3 +117,118 @@ def compare_step(patch: ContactPatch, xi: float, eta: float, phi: float,
             F1[k], F2[k] = f.F1, f.F2
         out.append(_response(law, distance, F1, F2))
     return out
+
+
+HARMONIC_INPUTS = ("eta", "xi", "load")
+
+
+@dataclass(frozen=True)
+class HarmonicResult:
+    """A transient law's response at one frequency [Hz] to a sinusoidal input about a steady
+    state: ``transfer`` the first harmonic of the force component (F2 for the inputs eta
+    and load, F1 for xi) over the input's amplitude (a creepage, or the load's relative
+    amplitude) [N per unit], as the complex number whose modulus is the amplitude ratio and
+    whose angle is the force's phase against the input (negative: a lag); ``steady`` the
+    settled memory's forces (F1, F2) [N]; ``steps`` the driven time steps and ``wall_s``
+    their wall time [s] (the settling before them not included)."""
+
+    law: str
+    frequency: float
+    transfer: complex
+    steady: tuple[float, float]
+    steps: int
+    wall_s: float
+
+
+def harmonic_response(contact, law: str, patch: ContactPatch, xi: float, eta: float,
+                      phi: float, V0: float, dt: float, frequency: float, signal: str,
+                      amplitude: float, periods: int = 3) -> HarmonicResult:
+    """Settle ``contact`` (a TransientFastsim or TransientExact) at the steady creepages
+    xi, eta [-], phi [1/m] and patch, then drive it with signal = eta, xi or load:
+    eta(t) = eta + amplitude sin(2 pi f t) (or xi), or F3(t) = F3 (1 + amplitude sin),
+    the semi-axes as (F3(t) / F3)^(1/3) (Hertz, Eq. 18); each step of dt [s] takes a
+    creepage at mid-step, the load at the step's end, and the force at its end. After the patch has forgotten the start
+    (two patch lengths 2a rolled, rounded up to whole periods), the force over ``periods``
+    periods is fitted with a constant and the sine and cosine at f (least squares)."""
+    if signal not in HARMONIC_INPUTS:
+        raise ValueError(f"signal must be one of {HARMONIC_INPUTS}, not {signal!r}")
+    if not (frequency > 0 and dt > 0 and amplitude > 0 and periods >= 1):
+        raise ValueError("frequency, dt, amplitude and periods must be > 0")
+    steady = contact.settle(patch, xi, eta, phi, dt)
+    per_period = 1.0 / (frequency * dt)
+    forget = 4.0 * patch.a / V0
+    lead = int(math.ceil(math.ceil(forget * frequency) * per_period))
+    record = int(math.ceil(periods * per_period))
+    omega = 2.0 * math.pi * frequency
+    t_end = np.empty(record)
+    force = np.empty(record)
+    column = 0 if signal == "xi" else 1
+    start = time.perf_counter()
+    for k in range(lead + record):
+        # a creepage at mid-step (the rate over the step), the load at its end (the bound
+        # there), as the time-domain integrators pass them
+        s = amplitude * math.sin(omega * (k + (1.0 if signal == "load" else 0.5)) * dt)
+        if signal == "load":
+            scale = (1.0 + s) ** (1.0 / 3.0)
+            step_patch = ContactPatch(patch.a * scale, patch.b * scale, patch.F3 * (1.0 + s),
+                                      patch.G, patch.nu)
+            f = contact.step(step_patch, xi, eta, phi, dt)
+        else:
+            f = contact.step(patch, xi + (s if signal == "xi" else 0.0),
+                             eta + (s if signal == "eta" else 0.0), phi, dt)
+        if k >= lead:
+            t_end[k - lead] = (k + 1) * dt
+            force[k - lead] = (f.F1, f.F2)[column]
+    wall = time.perf_counter() - start
+    basis = np.column_stack([np.ones(record), np.sin(omega * t_end), np.cos(omega * t_end)])
+    _, c_sin, c_cos = np.linalg.lstsq(basis, force, rcond=None)[0]
+    return HarmonicResult(law, frequency, complex(c_sin, c_cos) / amplitude, steady,
+                          lead + record, wall)
+
+
+@dataclass(frozen=True)
+class HarmonicComparison:
+    """transient FASTSIM against exact transient theory at one state and frequency:
+    both responses, the amplitude error |H_fast| / |H_exact| - 1 [-], the phase error
+    angle(H_fast / H_exact) [deg], the error on the natural scale |H_fast - H_exact| /
+    scale [-] (scale = mu F3 / |creepage| for a creepage input, mu F3 for the load: where
+    the exact response is small against it, as for a creepage change in full sliding at
+    constant friction, the relative errors mean little and this one counts), and the
+    steady error |F_fast - F_exact| / (mu F3) [-]."""
+
+    fast: HarmonicResult
+    exact: HarmonicResult
+    amplitude_error: float
+    phase_error_deg: float
+    scale_error: float
+    steady_error: float
+
+
+def compare_harmonic(patch: ContactPatch, xi: float, eta: float, phi: float,
+                     friction: FrictionLaw, V0: float, frequency: float, signal: str = "eta",
+                     amplitude: float | None = None, dt: float = 5e-6, n_exact: int = 32,
+                     fastsim_grid: FastsimGrid | None = None,
+                     periods: int = 3) -> HarmonicComparison:
+    """``fastsim-transient`` (25 x 25) against ``exact-transient`` (n_exact^2 on the patch
+    enlarged 1.1 times, room for the load's swing) driven alike (``harmonic_response``);
+    amplitude: of the creepage (default 5 % of its steady value, at least 1e-5) or of the
+    load (relative, default 0.05)."""
+    if amplitude is None:
+        base = {"eta": abs(eta), "xi": abs(xi)}.get(signal, 1.0)
+        amplitude = max(0.05 * base, 1e-5)
+    fast = harmonic_response(TransientFastsim(fastsim_grid or FastsimGrid(25, 25), friction,
+                                              V0, patch.a, capacity=1.3),
+                             "fastsim-transient", patch, xi, eta, phi, V0, dt, frequency,
+                             signal, amplitude, periods)
+    exact = harmonic_response(TransientExact(friction, V0, patch.a, patch.b, n=n_exact,
+                                             capacity=1.1),
+                              "exact-transient", patch, xi, eta, phi, V0, dt, frequency,
+                              signal, amplitude, periods)
+    ratio = fast.transfer / exact.transfer
+    mu_f3 = friction.coefficient(V0 * math.hypot(xi, eta)) * patch.F3
+    steady = math.hypot(fast.steady[0] - exact.steady[0],
+                        fast.steady[1] - exact.steady[1]) / mu_f3
+    creepage = {"eta": abs(eta), "xi": abs(xi)}.get(signal)
+    scale = mu_f3 / creepage if creepage else mu_f3
+    return HarmonicComparison(fast, exact, abs(ratio) - 1.0, math.degrees(np.angle(ratio)),
+                              abs(fast.transfer - exact.transfer) / scale, steady)
