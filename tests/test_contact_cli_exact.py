@@ -85,3 +85,29 @@ def test_step_history_needs_the_transient_exact_law(tmp_path):
     csv.write_text("dt_s,xi,eta,spin_per_m\n1e-5,0,0.01,0\n")
     result = run(*BASE, "--law", "exact", "--step-history", csv)
     assert result.exit_code == 2 and "exact-transient" in result.output
+
+
+def test_compare_with_harmonics_gives_each_law_s_dynamic_response():
+    """--harmonic-hz adds the dynamic response of both transient laws (creepage and load
+    inputs) to --compare; in full sliding at constant friction the load response is
+    Coulomb's, F2 per unit relative load (within 1 %), for both."""
+    result = run(*BASE, "--eta", "0.2", "--grid", "12", "--compare", "--harmonic-hz", "1600",
+                 "--json")
+    assert result.exit_code == 0, result.output
+    out = json.loads(result.stdout)
+    rows = {r["input"]: r for r in out["dynamic_response"]}
+    assert set(rows) == {"eta", "load"} and rows["load"]["frequency_Hz"] == 1600
+    f2 = next(r["F2_N"] for r in out["laws"] if r["law"] == "exact")
+    for law in ("fastsim_transient", "exact_transient"):
+        assert rows["load"][law][0] == pytest.approx(f2, rel=0.01)
+    assert abs(rows["load"]["amplitude_error"]) < 0.01
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--compare", "--harmonic-hz", "535,-3"), "frequencies must be > 0 Hz"),
+    (("--compare", "--harmonic-hz", "fast"), "separated by commas"),
+    (("--harmonic-hz", "535"), "--harmonic-hz needs --compare"),
+])
+def test_bad_harmonic_frequencies_exit_2(args, message):
+    result = run(*BASE, "--eta", "0.01", *args)
+    assert result.exit_code == 2 and message in result.output

@@ -13,7 +13,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from squeal_cli.contact.compare import compare_steady, compare_step
+from squeal_cli.contact.compare import compare_harmonic, compare_steady, compare_step
 from squeal_cli.contact.exact import (DEFAULT_GRID, ExactNotConverged, TransientExact,
                                       steady_rolling)
 from squeal_cli.contact.friction import FrictionLaw
@@ -32,6 +32,8 @@ EXAMPLE = """Example:
   squeal contact --a-mm 4.1 --b-mm 3.2 --load-kN 25.9 --eta 0.003 --law exact \\
       --friction constant --json --plot traction.png
   squeal contact --a-mm 4.1 --b-mm 3.2 --load-kN 25.9 --eta 0.004 --compare
+  squeal contact --a-mm 4.1 --b-mm 3.2 --load-kN 25.9 --eta 0.004 --compare \
+      --harmonic-hz 535,1600
   squeal contact --a-mm 4.1 --b-mm 3.2 --load-kN 25.9 --law exact-transient \\
       --step-history creepages.csv --json
 
@@ -44,6 +46,20 @@ EXACT_LAWS = ("exact", "exact-transient")
 HISTORY_COLUMNS = ("dt_s", "xi", "eta", "spin_per_m")
 
 _CREEPAGES = {"xi": "xi", "eta": "eta", "spin": "phi"}
+
+
+def _frequencies(ctx, param, value):
+    """A comma-separated list of frequencies > 0 [Hz], or None."""
+    if value is None:
+        return None
+    try:
+        out = tuple(float(v) for v in value.split(","))
+    except ValueError:
+        raise click.BadParameter(f"expected frequencies in Hz separated by commas, not "
+                                 f"{value!r}") from None
+    if not out or not all(f > 0 and math.isfinite(f) for f in out):
+        raise click.BadParameter(f"frequencies must be > 0 Hz, not {value!r}")
+    return out
 
 
 def _positive(ctx, param, value):
@@ -87,6 +103,10 @@ def _positive(ctx, param, value):
               help="exact-transient: CSV of creepages per time step (see below).")
 @click.option("--compare", is_flag=True,
               help="Every law on this patch with its error against the exact theory.")
+@click.option("--harmonic-hz", "harmonic_hz", callback=_frequencies, metavar="F1,F2,...",
+              help="With --compare: also the dynamic response at these frequencies [Hz], "
+                   "transient FASTSIM against exact transient theory, to a sinusoidal "
+                   "creepage (5 %) and normal load (5 %) about this state.")
 @click.option("--sweep-creepage", type=click.Choice(sorted(_CREEPAGES)),
               help="Print an adhesion curve over this creepage (others held).")
 @click.option("--sweep-max", type=float, default=0.02, show_default=True,
@@ -98,8 +118,8 @@ def _positive(ctx, param, value):
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def contact(a_mm, b_mm, wheel_radius_mm, wheel_transverse_radius_mm, rail_transverse_radius_mm,
             contact_angle_deg, load_kN, E_GPa, nu, xi, eta, spin_per_m, mu0, friction, A, B,
-            speed_kmh, law, grid, step_history, compare, sweep_creepage, sweep_max, sweep_points,
-            plot_path, as_json):
+            speed_kmh, law, grid, step_history, compare, harmonic_hz, sweep_creepage, sweep_max,
+            sweep_points, plot_path, as_json):
     """Creep forces on the wheel for one contact patch (creepage = (wheel - rail
     velocity) / V0, Eq. 19), or an adhesion curve like the paper's Fig. 6.
 
@@ -149,10 +169,12 @@ def contact(a_mm, b_mm, wheel_radius_mm, wheel_transverse_radius_mm, rail_transv
         raise click.UsageError("--friction falling-local needs a FASTSIM law (Polach has no "
                                "elements)")
     law_friction = FrictionLaw(friction, mu0, A, B)
+    if harmonic_hz and (not compare or sweep_creepage):
+        raise click.UsageError("--harmonic-hz needs --compare (one state, no --sweep-creepage)")
     if compare:
         try:
             _compare(patch, xi, eta, spin_per_m, law_friction, V0, n_exact, mesh, sweep_creepage,
-                     sweep_max, sweep_points, plot_path, as_json, result)
+                     sweep_max, sweep_points, plot_path, as_json, result, harmonic_hz or ())
         except ExactNotConverged as exc:
             raise click.ClickException(str(exc)) from None
         return
@@ -359,12 +381,17 @@ def _history(path, patch, friction, V0, n, as_json, result):
 
 
 def _compare(patch, xi, eta, phi, friction, V0, n, mesh, sweep_creepage, sweep_max,
-             sweep_points, plot_path, as_json, result):
-    """Every law against the exact one: one patch (and a step of its creepage), or a sweep."""
+             sweep_points, plot_path, as_json, result, frequencies=()):
+    """Every law against the exact one: one patch (a step of its creepage, and the dynamic
+    response at ``frequencies``), or a sweep."""
     mu_f3 = friction.coefficient(V0 * math.hypot(xi, eta)) * patch.F3
     if sweep_creepage is None:
         exact, rows = compare_steady(patch, xi, eta, phi, friction, V0, n, mesh)
         steps = compare_step(patch, xi, eta, phi, friction, V0, 2 * patch.a / n, n, mesh)
+        creepage = "eta" if eta != 0.0 or xi == 0.0 else "xi"
+        dynamic = [compare_harmonic(patch, xi, eta, phi, friction, V0, f, signal, n_exact=n,
+                                    fastsim_grid=mesh)
+                   for signal in (creepage, "load") for f in frequencies]
         result.update(xi=xi, eta=eta, spin_per_m=phi, grid=n,
                       adhesion_fraction=exact.adhesion_fraction,
                       laws=[{"law": r.law, "F1_N": r.F1, "F2_N": r.F2,
@@ -375,6 +402,15 @@ def _compare(patch, xi, eta, phi, friction, V0, n, mesh, sweep_creepage, sweep_m
                                                "final_N": r.final,
                                                "distance_95_m": r.distance_95}
                                               for r in steps]})
+        if dynamic:
+            result["dynamic_response"] = [
+                {"input": signal, "frequency_Hz": c.fast.frequency,
+                 "fastsim_transient": [c.fast.transfer.real, c.fast.transfer.imag],
+                 "exact_transient": [c.exact.transfer.real, c.exact.transfer.imag],
+                 "amplitude_error": c.amplitude_error, "phase_error_deg": c.phase_error_deg,
+                 "scale_error": c.scale_error}
+                for signal, c in zip([s for s in (creepage, "load") for _ in frequencies],
+                                     dynamic)]
         if plot_path:
             raise click.UsageError("--compare --plot needs --sweep-creepage")
         if as_json:
@@ -397,6 +433,17 @@ def _compare(patch, xi, eta, phi, friction, V0, n, mesh, sweep_creepage, sweep_m
         for r in steps:
             click.echo(f"  {r.law:<18} first step {r.first_step:9.1f} N, final {r.final:9.1f} N, "
                        f"95 % after {r.distance_95 / patch.a:.2f} a")
+        if dynamic:
+            column = "F1" if creepage == "xi" else "F2"
+            click.echo(f"dynamic response of {column} to a sinusoidal {creepage} (5 %) and load "
+                       f"(5 %), transient FASTSIM against exact transient (dt 5 us; |H| per unit "
+                       f"input; error on the scale muF3/{creepage} or muF3):")
+            click.echo(f"  {'input':<6}{'f [Hz]':>8}{'|H| fast':>12}{'|H| exact':>12}"
+                       f"{'amplitude':>11}{'phase':>9}{'on scale':>10}")
+            for entry, c in zip(result["dynamic_response"], dynamic):
+                click.echo(f"  {entry['input']:<6}{c.fast.frequency:8.0f}{abs(c.fast.transfer):12.4g}"
+                           f"{abs(c.exact.transfer):12.4g}{100 * c.amplitude_error:+10.1f}%"
+                           f"{c.phase_error_deg:+8.1f}°{c.scale_error:10.3f}")
         return
     values = np.linspace(0.0, sweep_max, sweep_points)
     forces = {}
