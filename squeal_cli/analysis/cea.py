@@ -41,7 +41,8 @@ LOAD_STEP = 1e-3            # relative step in normal load [-]
 
 @dataclass(frozen=True)
 class ContactLinearisation:
-    """Steady forces and linear coefficients of one contact point."""
+    """Steady forces and linear coefficients of one contact point (alpha, beta complex:
+    a transient patch's response at one frequency, ``analysis.cea_dynamic``)."""
 
     f0: np.ndarray           # steady creep forces F1, F2 [N] (contact frame)
     k_H: float               # [N/m]
@@ -88,8 +89,9 @@ def linearise_contact(point: PointModel, contact: ContactState, law: str, n_stri
 def feedback_matrix(point: PointModel, lins: list[ContactLinearisation]) -> np.ndarray:
     """Gamma of Eq. 24 (with Eqs. 25, 26, 30, 31): f = Gamma z."""
     n = len(lins)
-    beta = np.zeros((3 * n, 3 * n))
-    alpha = np.zeros((3 * n, 3 * n))
+    dtype = np.result_type(*(lin.beta for lin in lins), *(lin.alpha for lin in lins))
+    beta = np.zeros((3 * n, 3 * n), dtype)          # complex for a transient patch's
+    alpha = np.zeros((3 * n, 3 * n), dtype)         # response at one frequency
     for i, lin in enumerate(lins):
         s = slice(3 * i, 3 * i + 2)
         beta[s, 3 * i:3 * i + 2] = lin.beta

@@ -8,6 +8,7 @@ import click
 import numpy as np
 
 from squeal_cli.analysis.cea import complex_eigenvalue_analysis, track_eigenvalues
+from squeal_cli.analysis.cea_dynamic import TRANSIENT_LAWS, transient_eigenvalues
 from squeal_cli.analysis.model import build_point_model
 from squeal_cli.cli.options import case_argument, json_safe, reports_bad_input, set_option
 from squeal_cli.errors import CaseError
@@ -20,6 +21,9 @@ EXAMPLE = """Example:
   squeal cea configs/cases/paper_case_a.yaml --point 20
   squeal cea configs/cases/paper_case_b.yaml --set friction.mu0=0.6 --json > cea.json
   squeal cea configs/cases/paper_case_a.yaml --point 20 --export-matrices point20.npz
+  squeal cea configs/cases/paper_case_a.yaml --point 10 --set contact.I.creepage_lat=0.005 \
+      --set creep_force.linearisation=exact --set creep_force.exact_grid=16 \
+      --transient-patch exact-transient
 """
 
 
@@ -37,8 +41,14 @@ EXAMPLE = """Example:
 @click.option("--track", "track_axis", metavar="AXIS",
               help="Follow the eigenvalues along this sweep axis (by eigenvector correlation) "
                    "and print their loci; the other axes must have one value (use --set).")
+@click.option("--transient-patch", type=click.Choice(TRANSIENT_LAWS), default=None,
+              help="With one point: recompute the least stable eigenvalues with each "
+                   "contact's transient response at the mode's frequency (this law, at the "
+                   "case's dt_s; exact-transient on creep_force.exact_grid) instead of the "
+                   "steady slopes (docs/dynamics.md).")
 @reports_bad_input
-def cea(case, sets, point_ref, n_show, as_json, export_matrices, track_axis, output):
+def cea(case, sets, point_ref, n_show, as_json, export_matrices, track_axis, output,
+        transient_patch):
     """Complex eigenvalue analysis (paper Eqs. 22-31): which wheel modes the contact
     makes unstable, at what frequency, for each point of the case's sweep.
 
@@ -49,6 +59,9 @@ def cea(case, sets, point_ref, n_show, as_json, export_matrices, track_axis, out
     points = [find_point(plan, point_ref)] if point_ref else list(plan.points)
     if export_matrices and len(points) != 1:
         raise CaseError.single("--export-matrices", "needs a single point: add --point")
+    if transient_patch and len(points) != 1:
+        raise CaseError.single("--transient-patch", "needs a single point: add --point (it "
+                                                    "costs seconds to minutes per point)")
     results = []
     for p in points:
         model = build_point_model(plan.loaded, p.case)
@@ -59,6 +72,14 @@ def cea(case, sets, point_ref, n_show, as_json, export_matrices, track_axis, out
                                              p.case.creep_force.exact_grid)
         results.append((p, model, result))
     shown = n_show or plan.loaded.case.analysis.cea.n_eigenvalues
+    transient = []
+    if transient_patch:
+        p, model, r = results[0]
+        cf = p.case.creep_force
+        transient = transient_eigenvalues(model, r, transient_patch,
+                                          p.case.analysis.time_domain.dt_s,
+                                          modes=min(3, shown), exact_grid=cf.exact_grid,
+                                          n_strips=cf.n_strips, bound=cf.traction_bound)
     if output:
         write_cea_results(output, plan, [(p, r) for p, _, r in results])
         if not as_json:
@@ -83,7 +104,11 @@ def cea(case, sets, point_ref, n_show, as_json, export_matrices, track_axis, out
              "eigenvalues": [{"freq_hz": e.freq_hz, "real_per_s": e.growth_rate,
                               "damping_ratio": e.damping_ratio, "label": e.label,
                               "participation": [list(x) for x in e.participation]}
-                             for e in r.eigenvalues[:shown]]}
+                             for e in r.eigenvalues[:shown]],
+             **({"transient_patch": {"law": transient_patch, "eigenvalues": [
+                 {"steady_freq_hz": t.steady.imag / (2 * np.pi), "steady_real_per_s": t.steady.real,
+                  "freq_hz": t.freq_hz, "real_per_s": t.growth_rate, "iterations": t.iterations,
+                  "converged": t.converged} for t in transient]}} if transient_patch else {})}
             for p, _, r in results]}), indent=2, allow_nan=False))
         return
     if len(results) == 1:
@@ -103,6 +128,8 @@ def cea(case, sets, point_ref, n_show, as_json, export_matrices, track_axis, out
                    f"least stable at {r.unstable[0].freq_hz:.0f} Hz ({r.unstable[0].label})"
                    if r.unstable else "stable: every eigenvalue has a negative real part")
         click.echo(verdict)
+        if transient_patch:
+            _print_transient(p, transient_patch, transient)
         if export_matrices:
             click.echo(f"matrices written to {export_matrices}")
         return
@@ -119,6 +146,20 @@ def cea(case, sets, point_ref, n_show, as_json, export_matrices, track_axis, out
         click.echo(f"{p.index:>4}  {values}  {e.freq_hz:9.1f} {e.growth_rate:9.2f}  {e.label}{flag}")
     n_unstable = sum(1 for _, _, r in results if r.unstable)
     click.echo(f"{n_unstable} of {len(results)} points unstable")
+
+
+def _print_transient(point, law, transient) -> None:
+    """The least stable eigenvalues recomputed with the transient patch's response."""
+    cf = point.case.creep_force
+    where = f"{cf.exact_grid}^2" if law == "exact-transient" else f"{cf.n_strips} strips"
+    click.echo(f"with the transient patch ({law}, {where}, dt {point.case.analysis.time_domain.dt_s:g} s) "
+               f"at each mode's frequency, from the steady CEA ({cf.cea_law} slopes):")
+    click.echo(f"{'steady: freq [Hz]':>18} {'Re [1/s]':>9}  ->  {'freq [Hz]':>9} {'Re [1/s]':>9}")
+    for t in transient:
+        note = "" if t.converged else f"  (not converged in {t.iterations} iterations)"
+        flag = "  << unstable" if t.growth_rate > 0 else ""
+        click.echo(f"{t.steady.imag / (2 * np.pi):18.1f} {t.steady.real:9.2f}  ->  "
+                   f"{t.freq_hz:9.1f} {t.growth_rate:9.2f}{flag}{note}")
 
 
 def _print_loci(plan, results, axis, shown, as_json):

@@ -130,7 +130,8 @@ class HarmonicResult:
     amplitude) [N per unit], as the complex number whose modulus is the amplitude ratio and
     whose angle is the force's phase against the input (negative: a lag); ``steady`` the
     settled memory's forces (F1, F2) [N]; ``steps`` the driven time steps and ``wall_s``
-    their wall time [s] (the settling before them not included)."""
+    their wall time [s] (the settling before them not included); ``transfers`` both
+    components' transfers (F1, F2)."""
 
     law: str
     frequency: float
@@ -138,30 +139,34 @@ class HarmonicResult:
     steady: tuple[float, float]
     steps: int
     wall_s: float
+    transfers: tuple[complex, complex]
 
 
 def harmonic_response(contact, law: str, patch: ContactPatch, xi: float, eta: float,
                       phi: float, V0: float, dt: float, frequency: float, signal: str,
-                      amplitude: float, periods: int = 3) -> HarmonicResult:
+                      amplitude: float, periods: int = 3,
+                      steady: tuple[float, float] | None = None) -> HarmonicResult:
     """Settle ``contact`` (a TransientFastsim or TransientExact) at the steady creepages
     xi, eta [-], phi [1/m] and patch, then drive it with signal = eta, xi or load:
     eta(t) = eta + amplitude sin(2 pi f t) (or xi), or F3(t) = F3 (1 + amplitude sin),
     the semi-axes as (F3(t) / F3)^(1/3) (Hertz, Eq. 18); each step of dt [s] takes a
     creepage at mid-step, the load at the step's end, and the force at its end. After the patch has forgotten the start
     (two patch lengths 2a rolled, rounded up to whole periods), the force over ``periods``
-    periods is fitted with a constant and the sine and cosine at f (least squares)."""
+    periods is fitted with a constant and the sine and cosine at f (least squares).
+    ``steady``: the forces of a memory the caller has settled already (then no settling)."""
     if signal not in HARMONIC_INPUTS:
         raise ValueError(f"signal must be one of {HARMONIC_INPUTS}, not {signal!r}")
     if not (frequency > 0 and dt > 0 and amplitude > 0 and periods >= 1):
         raise ValueError("frequency, dt, amplitude and periods must be > 0")
-    steady = contact.settle(patch, xi, eta, phi, dt)
+    if steady is None:
+        steady = contact.settle(patch, xi, eta, phi, dt)
     per_period = 1.0 / (frequency * dt)
     forget = 4.0 * patch.a / V0
     lead = int(math.ceil(math.ceil(forget * frequency) * per_period))
     record = int(math.ceil(periods * per_period))
     omega = 2.0 * math.pi * frequency
     t_end = np.empty(record)
-    force = np.empty(record)
+    force = np.empty((record, 2))
     column = 0 if signal == "xi" else 1
     start = time.perf_counter()
     for k in range(lead + record):
@@ -178,12 +183,13 @@ def harmonic_response(contact, law: str, patch: ContactPatch, xi: float, eta: fl
                              eta + (s if signal == "eta" else 0.0), phi, dt)
         if k >= lead:
             t_end[k - lead] = (k + 1) * dt
-            force[k - lead] = (f.F1, f.F2)[column]
+            force[k - lead] = f.F1, f.F2
     wall = time.perf_counter() - start
     basis = np.column_stack([np.ones(record), np.sin(omega * t_end), np.cos(omega * t_end)])
     _, c_sin, c_cos = np.linalg.lstsq(basis, force, rcond=None)[0]
-    return HarmonicResult(law, frequency, complex(c_sin, c_cos) / amplitude, steady,
-                          lead + record, wall)
+    transfers = (complex(c_sin[0], c_cos[0]) / amplitude, complex(c_sin[1], c_cos[1]) / amplitude)
+    return HarmonicResult(law, frequency, transfers[column], tuple(steady), lead + record,
+                          wall, transfers)
 
 
 @dataclass(frozen=True)
