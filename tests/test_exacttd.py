@@ -196,6 +196,20 @@ def test_a_patch_outgrowing_its_grid_is_a_case_error():
     assert result.exit_code == 2, result.output
     assert "creep_force.exact_capacity" in result.output
     assert "outgrew" in result.output and "Traceback" not in result.output
+    # what to set: the next capacity, with the grid (default 32) raised in proportion
+    assert "e.g. to 1.4" in result.output and "to 45 (now 32)" in result.output
+
+
+def test_the_outgrown_message_says_what_to_set():
+    """The default 1.3 on 12^2 (the paper comparison's grid) -> 1.7 on 16^2, the steady
+    patch on about as many elements; at the schema's largest capacity, no suggestion."""
+    from squeal_cli.analysis.timedomain import _outgrown
+    message = _outgrown(1.3, 12, 0.1)
+    assert "passed 2.2 times the steady load" in message
+    assert "e.g. to 1.7 (room for 4.91 times" in message and "to 16 (now 12)" in message
+    assert "(9.4; now 9.2)" in message
+    assert "largest exact_capacity" in _outgrown(3.0, 20, 0.1)
+    assert "to 128 (now 110)" in _outgrown(1.3, 110, 0.1)          # the grid's largest
 
 
 @pytest.mark.parametrize("key, value", [("creep_force.exact_capacity", "0.9"),

@@ -36,6 +36,7 @@ from scipy.linalg import expm
 from squeal_cli.analysis.cea import (CEAResult, ContactLinearisation, complex_eigenvalue_analysis,
                                      feedback_matrix, linearise_contact)
 from squeal_cli.analysis.model import PointModel
+from squeal_cli.config import CreepForce
 from squeal_cli.contact.exact import TransientExact, minimum_regularisation
 from squeal_cli.contact.kalker import creep_coefficients
 from squeal_cli.contact.tangential import ContactPatch, FastsimGrid, TransientFastsim
@@ -115,6 +116,11 @@ class Trace:
 # times cheaper (case b point 100, 12^2 and 32^2) and moves the force by 1.6e-4 of its
 # dynamic swing over 20 ms (docs/dynamics.md, "Exact transient contact").
 EXACT_TOLERANCE = 1e-6
+# The largest creep_force.exact_capacity and exact_grid the case schema takes
+# (_outgrown's suggestion stays within them).
+_CAPACITY_MAX, _GRID_MAX = (
+    next(m.le for m in CreepForce.model_fields[key].metadata if getattr(m, "le", None))
+    for key in ("exact_capacity", "exact_grid"))
 
 RK4_LIMIT = 2.6          # |lambda dt| inside RK4's stability region (2.616 at worst with
                          # Re <= 0; 2.785 on the real axis, 2.828 on the imaginary axis)
@@ -362,7 +368,7 @@ def simulate(point: PointModel, case, duration: float | None = None,
                                          stop, *optional)
     wall = time.perf_counter() - start
     if status == kernel.EXACT_PATCH_OUTGREW:
-        raise ValueError(_outgrown(cf.exact_capacity, steps * td.dt_s))
+        raise ValueError(_outgrown(cf.exact_capacity, cf.exact_grid, steps * td.dt_s))
     kept = traces[~np.isnan(traces[:, 0])]
     channels = _channels(kept, nc)
     full = {}
@@ -433,13 +439,25 @@ def exact_operands(point: PointModel, cf, dt: float) -> tuple[tuple, np.ndarray]
     return exact, f0
 
 
-def _outgrown(capacity: float, when: float) -> str:
+def _outgrown(capacity: float, grid: int, when: float) -> str:
     """The error of a run whose patch outgrew the exact-transient grid (the run stops at
-    the first step whose patch does not fit)."""
-    return (f"creep_force.exact_capacity: the contact patch outgrew the exact-transient grid at "
-            f"t = {when:.4g} s: its normal load passed {capacity ** 3:.3g} times the steady "
-            f"load (the grid's half-axes are {capacity:g} times the steady semi-axes, and the "
-            f"patch grows as the load^(1/3)): raise exact_capacity")
+    the first step whose patch does not fit, so the load it would have reached is not
+    known): what to set next, exact_capacity one step up (+0.4, up to the schema's
+    largest) with exact_grid raised in proportion, which keeps the steady patch on the
+    same number of elements (12 on 1.3 -> 16 on 1.7: 9.2 and 9.4 per axis)."""
+    message = (f"creep_force.exact_capacity: the contact patch outgrew the exact-transient "
+               f"grid at t = {when:.4g} s: its normal load passed {capacity ** 3:.3g} times the "
+               f"steady load (the grid's half-axes are {capacity:g} times the steady "
+               f"semi-axes, and the patch grows as the load^(1/3))")
+    if capacity >= _CAPACITY_MAX:
+        return (f"{message}; {capacity:g} is the largest exact_capacity (the patch on "
+                f"{grid / capacity:.2g} of the grid's {grid} elements per axis)")
+    bigger = min(_CAPACITY_MAX, round(capacity + 0.4, 2))
+    n = min(_GRID_MAX, int(np.ceil(grid * bigger / capacity - 1e-9)))
+    return (f"{message}: raise exact_capacity, e.g. to {bigger:g} (room for {bigger ** 3:.3g} "
+            f"times the steady load), and exact_grid with it, to {n} (now {grid}), to keep the "
+            f"steady patch on about as many elements per axis ({n / bigger:.2g}; now "
+            f"{grid / capacity:.2g})")
 
 
 def _with_absorbers(c, omega: np.ndarray, zeta: np.ndarray, Crel: np.ndarray):
