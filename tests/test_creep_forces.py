@@ -378,3 +378,19 @@ def test_local_falling_friction_converges_in_the_time_step():
         means.append(np.mean(forces[steps // 3:]))
     assert max(means) - min(means) < 1e-3 * abs(steady)
     assert np.mean(means) == pytest.approx(steady, rel=3e-3)
+
+
+def test_a_patch_longer_than_the_transient_lattice_stops_with_a_clear_error():
+    """The kernel's own guard (the time-domain integrators call it without the wrapper's
+    check): a patch whose semi-axis passes the lattice's half length raises ValueError
+    instead of leaving the elements beyond the lattice out of the force."""
+    from squeal_cli.kernels.fastsim import fastsim_transient_forces
+    grid = FastsimGrid(10, 10)
+    contact = TransientFastsim(grid, CONST, V0, TREAD.a, capacity=1.2)
+    c = TREAD.coefficients
+    half = 0.5 * (contact.slip.shape[1] - 2) * contact.spacing
+    args = (G, c.C11, c.C22, c.C23, 0.0, 0.01, 0.0, CONST.code, CONST.curve, V0, grid.yn,
+            False, contact.spacing, 5e-6, contact.traction, contact.slip, contact.memory)
+    fastsim_transient_forces(0.99 * half, TREAD.b, TREAD.F3, *args)       # fits
+    with pytest.raises(ValueError, match="longer than its lattice"):
+        fastsim_transient_forces(1.01 * half, TREAD.b, TREAD.F3, *args)

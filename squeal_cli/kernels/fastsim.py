@@ -422,6 +422,9 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
             slip[j, head] = 0.0
     memory[0] = shift
     memory[1] = head
+    if a > 0.5 * (n - 2) * spacing:                   # not every element would be seen
+        raise ValueError("transient FASTSIM: the patch is longer than its lattice (the "
+                         "normal load grew beyond the lattice's capacity)")
     if F3 <= 0.0 or a <= 0.0 or b <= 0.0:
         traction[...] = 0.0
         slip[...] = 0.0
