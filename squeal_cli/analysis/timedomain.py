@@ -122,12 +122,6 @@ _CAPACITY_MAX, _GRID_MAX = (
     next(m.le for m in CreepForce.model_fields[key].metadata if getattr(m, "le", None))
     for key in ("exact_capacity", "exact_grid"))
 
-# transient FASTSIM's lattice in the time domain: room for a patch 2.5 times the steady
-# one (15.6 times the steady load; the exact law's 4.3 times at a lifting flange in case
-# c, docs/paper-comparison.md); its length costs nothing per step (only the elements
-# touching the patch are visited); a patch beyond it stops the run with a ValueError
-LATTICE_CAPACITY = 2.5
-
 RK4_LIMIT = 2.6          # |lambda dt| inside RK4's stability region (2.616 at worst with
                          # Re <= 0; 2.785 on the real axis, 2.828 on the imaginary axis)
 
@@ -323,8 +317,10 @@ def simulate(point: PointModel, case, duration: float | None = None,
     if code == kernel.EXACT_TRANSIENT:
         exact, f0 = exact_operands(point, cf, td.dt_s)
         contact[:, layout.COL_F10], contact[:, layout.COL_F20] = f0[:, 0], f0[:, 1]
-    transients = [TransientFastsim(grid, fr, point.V0, s.at_load.a, capacity=LATTICE_CAPACITY)
-                  for s in point.contacts]
+    # the lattice (TransientFastsim's default capacity 1.6, plus the kernel's VECTOR_BLOCK
+    # elements) holds a patch up to about 1.9 times the steady one (7 times the load); a
+    # larger one stops the run with the kernel's ValueError
+    transients = [TransientFastsim(grid, fr, point.V0, s.at_load.a) for s in point.contacts]
     n_lattice = max(t.traction.shape[1] for t in transients)
     traction = np.zeros((nc, grid.n_strips, n_lattice, 2))
     slip = np.zeros((nc, grid.n_strips, n_lattice))

@@ -172,7 +172,12 @@ class TransientFastsim:
     are the memory carried from one call of :meth:`step` to the next.
 
     The lattice spacing is 2 a_ref / n_elements; it is long enough for a patch up to
-    ``capacity`` times a_ref (a grows as F3^(1/3): 1.6 covers four times the load).
+    ``capacity`` times a_ref (a grows as F3^(1/3): 1.6 covers four times the load), and
+    the kernel's VECTOR_BLOCK more elements add room (the kernel raises ValueError for a
+    patch beyond 0.5 (n_lattice - 2) spacing: 1.96 a_ref at capacity 1.6 on 25 elements).
+    The element positions depend on the parity of n_lattice (an odd one puts an element
+    centre at the patch centre), so a result may move by the discretisation between
+    capacities.
     Each :meth:`step` advances the memory: call it once per accepted time step; for the
     stages of a multi-stage integrator, or for finite differences, take a
     :meth:`snapshot` and :meth:`restore` it.
