@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 DEFAULT_CASE ?= configs/cases/paper_case_a.yaml
 DEMO_SWEEP ?= configs/demo.yaml
 
-.PHONY: demo test paper clean
+.PHONY: demo test paper paper-exact clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -53,6 +53,28 @@ paper: $(VENV)/.installed
 	done
 	$(BIN)/python scripts/paper_findings.py $(PAPER)/results > $(PAPER)/findings.md
 	@echo "findings: $(PAPER)/findings.md; reports: $(PAPER)/case_*/index.html"
+
+# The same grid with Kalker's exact transient theory in the time domain (issue 16,
+# docs/paper-comparison.md "The contact model's part"): about an hour on 2 cores, so not
+# part of `make paper`, whose results it compares against (run that first). Case c's
+# lifting flange needs room for 4.3 times the steady load: capacity 1.7 on 16^2.
+PAPER_EXACT := study/paper-exact
+EXACT_SETS = --set creep_force.law=exact-transient
+paper-exact: $(VENV)/.installed
+	@for c in a b c; do test -f $(PAPER)/results/case_$$c.h5 || \
+	  { echo "$(PAPER)/results/case_$$c.h5 missing: run make paper first"; exit 1; }; done
+	mkdir -p $(PAPER_EXACT)/results
+	for c in a b; do \
+	  $(PAPER_SWEEP) configs/cases/paper_case_$$c.yaml $(EXACT_SETS) --set creep_force.exact_grid=12 \
+	    -o $(PAPER_EXACT)/results/case_$$c.h5 || exit 1; \
+	done
+	$(PAPER_SWEEP) configs/cases/paper_case_c.yaml $(EXACT_SETS) --set creep_force.exact_grid=16 \
+	  --set creep_force.exact_capacity=1.7 -o $(PAPER_EXACT)/results/case_c.h5
+	for c in a b c; do \
+	  $(BIN)/squeal compare $(PAPER)/results/case_$$c.h5 $(PAPER_EXACT)/results/case_$$c.h5 \
+	    -o $(PAPER_EXACT)/case_$$c || exit 1; \
+	done
+	@echo "comparisons: $(PAPER_EXACT)/case_*"
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache
