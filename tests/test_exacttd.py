@@ -149,6 +149,29 @@ def test_the_force_converges_in_dt(monkeypatch):
 
 
 @pytest.mark.slow
+def test_limit_cycles_converge_in_dt():
+    """The issue's target for the limit cycle: halving dt (5 -> 2.5 us) moves the dominant
+    frequency by under 0.5 % and the levels by under 0.5 dB, though the force itself is
+    first order in dt (above): case b point 100, two contacts, 12^2 (measured: 0.002 %,
+    0.01-0.02 dB; at points 94 and 116 and case a point 16 at most 0.011 % and 0.23 dB,
+    docs/dynamics.md). The grid part: docs/paper-comparison.md (12^2 -> 24^2: 0.45 Hz,
+    0.15 dB)."""
+    out = {}
+    for dt in ("5e-6", "2.5e-6"):
+        result = CliRunner().invoke(main, [
+            "simulate", str(CASES / "paper_case_b.yaml"), "--point", "100", "--json",
+            "--set", "creep_force.law=exact-transient", "--set", "creep_force.exact_grid=12",
+            "--set", f"analysis.time_domain.dt_s={dt}"])
+        assert result.exit_code == 0, result.output
+        out[dt] = json.loads(result.stdout)
+        assert out[dt]["stop_rule"] == "limit cycle"
+    coarse, fine = out["5e-6"], out["2.5e-6"]
+    assert fine["freq_hz"] == pytest.approx(coarse["freq_hz"], rel=5e-3)
+    for level in ("axial_db", "radial_db"):
+        assert abs(fine[level] - coarse[level]) < 0.5
+
+
+@pytest.mark.slow
 def test_the_exact_modal_integrator_agrees_with_rk4():
     """The same run with the exact-modal integrator (the memory advanced after its
     predictor; a different, also second-order, coupling): the lateral creep force over
