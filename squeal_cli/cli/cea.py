@@ -21,8 +21,8 @@ EXAMPLE = """Example:
   squeal cea configs/cases/paper_case_a.yaml --point 20
   squeal cea configs/cases/paper_case_b.yaml --set friction.mu0=0.6 --json > cea.json
   squeal cea configs/cases/paper_case_a.yaml --point 20 --export-matrices point20.npz
-  squeal cea configs/cases/paper_case_a.yaml --point 10 --set contact.I.creepage_lat=0.005 \
-      --set creep_force.linearisation=exact --set creep_force.exact_grid=16 \
+  squeal cea configs/cases/paper_case_a.yaml --point 10 --set contact.I.creepage_lat=0.005 \\
+      --set creep_force.linearisation=exact --set creep_force.exact_grid=16 \\
       --transient-patch exact-transient
 """
 

@@ -32,7 +32,7 @@ EXAMPLE = """Example:
   squeal contact --a-mm 4.1 --b-mm 3.2 --load-kN 25.9 --eta 0.003 --law exact \\
       --friction constant --json --plot traction.png
   squeal contact --a-mm 4.1 --b-mm 3.2 --load-kN 25.9 --eta 0.004 --compare
-  squeal contact --a-mm 4.1 --b-mm 3.2 --load-kN 25.9 --eta 0.004 --compare \
+  squeal contact --a-mm 4.1 --b-mm 3.2 --load-kN 25.9 --eta 0.004 --compare \\
       --harmonic-hz 535,1600
   squeal contact --a-mm 4.1 --b-mm 3.2 --load-kN 25.9 --law exact-transient \\
       --step-history creepages.csv --json
