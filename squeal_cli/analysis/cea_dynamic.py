@@ -102,8 +102,9 @@ def transient_eigenvalues(point: PointModel, steady: CEAResult, law: str, dt: fl
     (see the module notes)."""
     A, B = point.coupled.matrices()
     out = []
-    for e in [e for e in steady.eigenvalues if e.freq_hz > 0][:modes]:
-        k = steady.eigenvalues.index(e)
+    chosen = [k for k, e in enumerate(steady.eigenvalues) if e.freq_hz > 0][:modes]
+    for k in chosen:
+        e = steady.eigenvalues[k]
         lam, vec = e.value, steady.eigenvectors[:, k:k + 1]
         converged = False
         for iteration in range(1, max_iterations + 1):
