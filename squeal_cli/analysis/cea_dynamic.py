@@ -60,10 +60,10 @@ class TransientEigenvalue:
 
 def transient_linearisation(point: PointModel, contact: ContactState, frequency: float,
                             law: str, dt: float, exact_grid: int = 12, n_strips: int = 25,
-                            bound: str = "elliptic") -> ContactLinearisation:
+                            bound: str = "elliptic", n_elements: int = 25) -> ContactLinearisation:
     """Complex alpha, beta of Eq. 23 for one contact point at ``frequency`` [Hz]: the
     first harmonics of the transient law's forces (``exact-transient`` on exact_grid^2,
-    capacity 1.1; ``fastsim-transient`` on n_strips x 25) driven at dt [s] by a creepage
+    capacity 1.1; ``fastsim-transient`` on n_strips x n_elements) driven at dt [s] by a creepage
     of AMPLITUDE times max(|gamma|, 1e-3) and a load of AMPLITUDE times F30, one at a time
     from the same settled memory."""
     if law not in TRANSIENT_LAWS:
@@ -74,7 +74,7 @@ def transient_linearisation(point: PointModel, contact: ContactState, frequency:
         solver = TransientExact(point.friction, point.V0, patch.a, patch.b, n=exact_grid,
                                 capacity=1.1)
     else:
-        solver = TransientFastsim(FastsimGrid(n_strips, 25, bound), point.friction, point.V0,
+        solver = TransientFastsim(FastsimGrid(n_strips, n_elements, bound), point.friction, point.V0,
                                   patch.a, capacity=1.3)
     args = (patch, contact.xi, contact.eta, contact.phi)
     steady = solver.settle(*args, dt)
@@ -94,8 +94,8 @@ def transient_linearisation(point: PointModel, contact: ContactState, frequency:
 
 def transient_eigenvalues(point: PointModel, steady: CEAResult, law: str, dt: float,
                           modes: int = 3, tol: float = 1e-4, max_iterations: int = 8,
-                          exact_grid: int = 12, n_strips: int = 25,
-                          bound: str = "elliptic") -> list[TransientEigenvalue]:
+                          exact_grid: int = 12, n_strips: int = 25, bound: str = "elliptic",
+                          n_elements: int = 25) -> list[TransientEigenvalue]:
     """The ``modes`` least stable eigenvalues of the steady CEA ``steady`` (positive
     frequency) recomputed with each contact's transient response at the mode's
     frequency (``transient_linearisation``), by fixed-point iteration on the frequency
@@ -109,8 +109,8 @@ def transient_eigenvalues(point: PointModel, steady: CEAResult, law: str, dt: fl
         converged = False
         for iteration in range(1, max_iterations + 1):
             f = lam.imag / (2 * math.pi)
-            lins = [transient_linearisation(point, c, f, law, dt, exact_grid, n_strips, bound)
-                    for c in point.contacts]
+            lins = [transient_linearisation(point, c, f, law, dt, exact_grid, n_strips, bound,
+                                            n_elements) for c in point.contacts]
             values, vectors = np.linalg.eig(A + B @ feedback_matrix(point, lins))
             near = np.abs(values - lam) < 0.1 * abs(lam)
             if not near.any():

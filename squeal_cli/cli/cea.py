@@ -79,7 +79,8 @@ def cea(case, sets, point_ref, n_show, as_json, export_matrices, track_axis, out
         transient = transient_eigenvalues(model, r, transient_patch,
                                           p.case.analysis.time_domain.dt_s,
                                           modes=min(3, shown), exact_grid=cf.exact_grid,
-                                          n_strips=cf.n_strips, bound=cf.traction_bound)
+                                          n_strips=cf.n_strips, bound=cf.traction_bound,
+                                          n_elements=cf.n_elements)
     if output:
         write_cea_results(output, plan, [(p, r) for p, _, r in results])
         if not as_json:
@@ -151,7 +152,8 @@ def cea(case, sets, point_ref, n_show, as_json, export_matrices, track_axis, out
 def _print_transient(point, law, transient) -> None:
     """The least stable eigenvalues recomputed with the transient patch's response."""
     cf = point.case.creep_force
-    where = f"{cf.exact_grid}^2" if law == "exact-transient" else f"{cf.n_strips} strips"
+    where = (f"{cf.exact_grid}^2" if law == "exact-transient"
+             else f"{cf.n_strips} x {cf.n_elements}")
     click.echo(f"with the transient patch ({law}, {where}, dt {point.case.analysis.time_domain.dt_s:g} s) "
                f"at each mode's frequency, from the steady CEA ({cf.cea_law} slopes):")
     click.echo(f"{'steady: freq [Hz]':>18} {'Re [1/s]':>9}  ->  {'freq [Hz]':>9} {'Re [1/s]':>9}")
