@@ -798,7 +798,8 @@ def bench_dynamics(n_exact=32):
     (eta 0.002-0.2, spin -0.07 1/m, xi 0), with constant friction (mu 0.45) and Polach's
     falling friction (Eq. 21: A 0.4, B 0.6 s/m): amplitude and phase errors, the error on
     the natural scale (``contact.compare.HarmonicComparison``), the steady error, and each
-    law's cost per step in this run (``contact.compare.compare_harmonic``)."""
+    law's cost per step in this run (``contact.compare.compare_harmonic``); then the CEA's
+    memoryless laws against the same exact responses (``_quasi_static_errors``)."""
     from squeal_cli.contact.compare import compare_harmonic
     patch = PATCH
     print(f"transient FASTSIM 25x25 against exact transient {n_exact}x{n_exact}: tread "
@@ -809,6 +810,7 @@ def bench_dynamics(n_exact=32):
         f"{f'{f:.0f} Hz':>26}" for f in (200, 535, 1600, 3900)) + f"{'steady':>9}")
     cost = {"fastsim-transient": [0.0, 0], "exact-transient": [0.0, 0]}
     worst = {}
+    exact_transfer = {}
     for friction in (FrictionLaw("constant", 0.45), FrictionLaw("falling", 0.45, 0.4, 0.6)):
         for signal in ("eta", "load"):
             for eta in (0.002, 0.005, 0.01, 0.05, 0.2):
@@ -816,6 +818,7 @@ def bench_dynamics(n_exact=32):
                 for f in (200.0, 535.0, 1600.0, 3900.0):
                     c = compare_harmonic(patch, 0.0, eta, -0.07, friction, V0, f, signal,
                                          n_exact=n_exact)
+                    exact_transfer[(friction.kind, signal, eta, f)] = c.exact.transfer
                     for r in (c.fast, c.exact):
                         cost[r.law][0] += r.wall_s
                         cost[r.law][1] += r.steps
@@ -830,6 +833,41 @@ def bench_dynamics(n_exact=32):
         f"{k[0]} {k[1]} {k[2]} {v:.3f}" for k, v in worst.items()))
     print("cost per driven step (wall, each through its Python wrapper's step()): " + ", ".join(
         f"{law} {t / n * 1e6:.0f} us" for law, (t, n) in cost.items()))
+    _quasi_static_errors(patch, exact_transfer)
+
+
+def _quasi_static_errors(patch, exact_transfer):
+    """The CEA's memoryless laws (their steady slopes at every frequency: FASTSIM on 400
+    elements per strip as ``analysis.cea`` linearises it, and Polach) against the exact
+    transient responses of ``bench_dynamics``, falling friction: amplitude and phase errors."""
+    from squeal_cli.analysis.cea import LINEARISATION_ELEMENTS
+    from squeal_cli.contact.tangential import creep_forces
+    friction = FrictionLaw("falling", 0.45, 0.4, 0.6)
+
+    def f2(law, eta, load):
+        scale = (load / patch.F3) ** (1 / 3)
+        p = ContactPatch(patch.a * scale, patch.b * scale, load, patch.G, patch.nu)
+        grid = FastsimGrid(25, LINEARISATION_ELEMENTS) if law == "fastsim" else None
+        return creep_forces(law, p, 0.0, eta, -0.07, friction, V0, grid).F2
+    print("the CEA's steady slopes (no memory) against exact transient theory, falling "
+          "friction: amplitude error, phase error")
+    print(f"{'law':<10}{'input':<7}{'eta':>7}" + "".join(
+        f"{f'{f:.0f} Hz':>19}" for f in (200, 535, 1600, 3900)))
+    for law in ("fastsim", "polach"):
+        for signal in ("eta", "load"):
+            for eta in (0.002, 0.005, 0.01, 0.05, 0.2):
+                if signal == "eta":
+                    h = 1e-3 * eta
+                    slope = (f2(law, eta + h, patch.F3) - f2(law, eta - h, patch.F3)) / (2 * h)
+                else:
+                    h = 1e-3 * patch.F3
+                    slope = patch.F3 * (f2(law, eta, patch.F3 + h)
+                                        - f2(law, eta, patch.F3 - h)) / (2 * h)
+                cells = []
+                for f in (200.0, 535.0, 1600.0, 3900.0):
+                    ratio = slope / exact_transfer[("falling", signal, eta, f)]
+                    cells.append(f"{(abs(ratio) - 1) * 100:+8.1f}% {math.degrees(np.angle(ratio)):+7.1f}°")
+                print(f"{law:<10}{signal:<7}{eta:>7}" + "".join(f"{x:>19}" for x in cells))
 
 
 BENCHMARKS = {"contact": bench_contact, "exact": bench_exact, "cea": bench_cea, "td": bench_td,
