@@ -389,8 +389,8 @@ def _compare(patch, xi, eta, phi, friction, V0, n, mesh, sweep_creepage, sweep_m
         exact, rows = compare_steady(patch, xi, eta, phi, friction, V0, n, mesh)
         steps = compare_step(patch, xi, eta, phi, friction, V0, 2 * patch.a / n, n, mesh)
         creepage = "eta" if eta != 0.0 or xi == 0.0 else "xi"
-        dynamic = [compare_harmonic(patch, xi, eta, phi, friction, V0, f, signal, n_exact=n,
-                                    fastsim_grid=mesh)
+        dynamic = [(signal, compare_harmonic(patch, xi, eta, phi, friction, V0, f, signal,
+                                             n_exact=n, fastsim_grid=mesh))
                    for signal in (creepage, "load") for f in frequencies]
         result.update(xi=xi, eta=eta, spin_per_m=phi, grid=n,
                       adhesion_fraction=exact.adhesion_fraction,
@@ -409,8 +409,7 @@ def _compare(patch, xi, eta, phi, friction, V0, n, mesh, sweep_creepage, sweep_m
                  "exact_transient": [c.exact.transfer.real, c.exact.transfer.imag],
                  "amplitude_error": c.amplitude_error, "phase_error_deg": c.phase_error_deg,
                  "scale_error": c.scale_error}
-                for signal, c in zip([s for s in (creepage, "load") for _ in frequencies],
-                                     dynamic)]
+                for signal, c in dynamic]
         if plot_path:
             raise click.UsageError("--compare --plot needs --sweep-creepage")
         if as_json:
@@ -435,13 +434,13 @@ def _compare(patch, xi, eta, phi, friction, V0, n, mesh, sweep_creepage, sweep_m
                        f"95 % after {r.distance_95 / patch.a:.2f} a")
         if dynamic:
             column = "F1" if creepage == "xi" else "F2"
-            click.echo(f"dynamic response of {column} to a sinusoidal {creepage} (5 %) and load "
-                       f"(5 %), transient FASTSIM against exact transient (dt 5 us; |H| per unit "
-                       f"input; error on the scale muF3/{creepage} or muF3):")
+            click.echo(f"dynamic response of {column} to a sinusoidal {creepage} (5 %) and of F2 "
+                       f"to the load (5 %), transient FASTSIM against exact transient (dt 5 us; "
+                       f"|H| per unit input; error on the scale muF3/{creepage} or muF3):")
             click.echo(f"  {'input':<6}{'f [Hz]':>8}{'|H| fast':>12}{'|H| exact':>12}"
                        f"{'amplitude':>11}{'phase':>9}{'on scale':>10}")
-            for entry, c in zip(result["dynamic_response"], dynamic):
-                click.echo(f"  {entry['input']:<6}{c.fast.frequency:8.0f}{abs(c.fast.transfer):12.4g}"
+            for signal, c in dynamic:
+                click.echo(f"  {signal:<6}{c.fast.frequency:8.0f}{abs(c.fast.transfer):12.4g}"
                            f"{abs(c.exact.transfer):12.4g}{100 * c.amplitude_error:+10.1f}%"
                            f"{c.phase_error_deg:+8.1f}°{c.scale_error:10.3f}")
         return

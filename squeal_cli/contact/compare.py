@@ -125,21 +125,25 @@ HARMONIC_INPUTS = ("eta", "xi", "load")
 @dataclass(frozen=True)
 class HarmonicResult:
     """A transient law's response at one frequency [Hz] to a sinusoidal input about a steady
-    state: ``transfer`` the first harmonic of the force component (F2 for the inputs eta
-    and load, F1 for xi) over the input's amplitude (a creepage, or the load's relative
-    amplitude) [N per unit], as the complex number whose modulus is the amplitude ratio and
-    whose angle is the force's phase against the input (negative: a lag); ``steady`` the
-    settled memory's forces (F1, F2) [N]; ``steps`` the driven time steps and ``wall_s``
-    their wall time [s] (the settling before them not included); ``transfers`` both
-    components' transfers (F1, F2)."""
+    state: ``transfers`` the first harmonics of F1 and F2 over the input's amplitude (a
+    creepage, or the load's relative amplitude) [N per unit], each the complex number whose
+    modulus is the amplitude ratio and whose angle is the force's phase against the input
+    (negative: a lag); ``column`` the input's own component (F1 for xi, F2 for eta and the
+    load; ``transfer``); ``steady`` the settled memory's forces (F1, F2) [N]; ``steps`` the
+    driven time steps and ``wall_s`` their wall time [s] (the settling not included)."""
 
     law: str
     frequency: float
-    transfer: complex
+    transfers: tuple[complex, complex]
+    column: int                  # 0: F1 (input xi), 1: F2 (eta, load)
     steady: tuple[float, float]
     steps: int
     wall_s: float
-    transfers: tuple[complex, complex]
+
+    @property
+    def transfer(self) -> complex:
+        """The transfer of the input's own force component."""
+        return self.transfers[self.column]
 
 
 def harmonic_response(contact, law: str, patch: ContactPatch, xi: float, eta: float,
@@ -188,8 +192,7 @@ def harmonic_response(contact, law: str, patch: ContactPatch, xi: float, eta: fl
     basis = np.column_stack([np.ones(record), np.sin(omega * t_end), np.cos(omega * t_end)])
     _, c_sin, c_cos = np.linalg.lstsq(basis, force, rcond=None)[0]
     transfers = (complex(c_sin[0], c_cos[0]) / amplitude, complex(c_sin[1], c_cos[1]) / amplitude)
-    return HarmonicResult(law, frequency, transfers[column], tuple(steady), lead + record,
-                          wall, transfers)
+    return HarmonicResult(law, frequency, transfers, column, tuple(steady), lead + record, wall)
 
 
 @dataclass(frozen=True)
