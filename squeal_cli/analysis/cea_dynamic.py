@@ -58,31 +58,45 @@ class TransientEigenvalue:
     converged: bool
 
 
-def transient_linearisation(point: PointModel, contact: ContactState, frequency: float,
-                            law: str, dt: float, exact_grid: int = 12, n_strips: int = 25,
-                            bound: str = "elliptic", n_elements: int = 25) -> ContactLinearisation:
-    """Complex alpha, beta of Eq. 23 for one contact point at ``frequency`` [Hz]: the
-    first harmonics of the transient law's forces (``exact-transient`` on exact_grid^2,
-    capacity 1.1; ``fastsim-transient`` on n_strips x n_elements) driven at dt [s] by a creepage
-    of AMPLITUDE times max(|gamma|, 1e-3) and a load of AMPLITUDE times F30, one at a time
-    from the same settled memory."""
+def settled_contact(point: PointModel, contact: ContactState, law: str, dt: float,
+                    exact_grid: int = 12, n_strips: int = 25, bound: str = "elliptic",
+                    n_elements: int = 25) -> tuple:
+    """The transient law's memory for one contact point settled at its steady state
+    (``exact-transient`` on exact_grid^2, capacity 1.1; ``fastsim-transient`` on
+    n_strips x n_elements, capacity 1.3), rolled at dt [s]: (solver, its snapshot, the
+    steady forces). It does not depend on the frequency, so a caller settles it once."""
     if law not in TRANSIENT_LAWS:
         raise ValueError(f"law must be one of {TRANSIENT_LAWS}, not {law!r}")
-    F30 = contact.normal_load
-    patch = ContactPatch(contact.at_load.a, contact.at_load.b, F30, point.G, point.nu)
+    patch = ContactPatch(contact.at_load.a, contact.at_load.b, contact.normal_load, point.G,
+                         point.nu)
     if law == "exact-transient":
         solver = TransientExact(point.friction, point.V0, patch.a, patch.b, n=exact_grid,
                                 capacity=1.1)
     else:
-        solver = TransientFastsim(FastsimGrid(n_strips, n_elements, bound), point.friction, point.V0,
-                                  patch.a, capacity=1.3)
+        solver = TransientFastsim(FastsimGrid(n_strips, n_elements, bound), point.friction,
+                                  point.V0, patch.a, capacity=1.3)
+    steady = solver.settle(patch, contact.xi, contact.eta, contact.phi, dt)
+    return solver, solver.snapshot(), steady
+
+
+def transient_linearisation(point: PointModel, contact: ContactState, frequency: float,
+                            law: str, dt: float, exact_grid: int = 12, n_strips: int = 25,
+                            bound: str = "elliptic", n_elements: int = 25,
+                            settled: tuple | None = None) -> ContactLinearisation:
+    """Complex alpha, beta of Eq. 23 for one contact point at ``frequency`` [Hz]: the
+    first harmonics of the transient law's forces (``settled_contact``; ``settled``: its
+    result, when the caller has it already) driven at dt [s] by a creepage of AMPLITUDE
+    times max(|gamma|, 1e-3) and a load of AMPLITUDE times F30, one at a time from the
+    same settled memory."""
+    solver, snapshot, steady = settled or settled_contact(point, contact, law, dt, exact_grid,
+                                                          n_strips, bound, n_elements)
+    F30 = contact.normal_load
+    patch = ContactPatch(contact.at_load.a, contact.at_load.b, F30, point.G, point.nu)
     args = (patch, contact.xi, contact.eta, contact.phi)
-    steady = solver.settle(*args, dt)
-    settled = solver.snapshot()
     creepage = AMPLITUDE * max(math.hypot(contact.xi, contact.eta), 1e-3)
 
     def response(signal, amplitude):
-        solver.restore(settled)
+        solver.restore(snapshot)
         r = harmonic_response(solver, law, *args, point.V0, dt, frequency, signal, amplitude,
                               steady=steady)
         return np.array(r.transfers)
@@ -99,8 +113,10 @@ def transient_eigenvalues(point: PointModel, steady: CEAResult, law: str, dt: fl
     """The ``modes`` least stable eigenvalues of the steady CEA ``steady`` (positive
     frequency) recomputed with each contact's transient response at the mode's
     frequency (``transient_linearisation``), by fixed-point iteration on the frequency
-    (see the module notes)."""
+    (see the module notes); each contact's memory is settled once."""
     A, B = point.coupled.matrices()
+    grid = (exact_grid, n_strips, bound, n_elements)
+    settled = [settled_contact(point, c, law, dt, *grid) for c in point.contacts]
     out = []
     chosen = [k for k, e in enumerate(steady.eigenvalues) if e.freq_hz > 0][:modes]
     for k in chosen:
@@ -109,8 +125,8 @@ def transient_eigenvalues(point: PointModel, steady: CEAResult, law: str, dt: fl
         converged = False
         for iteration in range(1, max_iterations + 1):
             f = lam.imag / (2 * math.pi)
-            lins = [transient_linearisation(point, c, f, law, dt, exact_grid, n_strips, bound,
-                                            n_elements) for c in point.contacts]
+            lins = [transient_linearisation(point, c, f, law, dt, *grid, settled=m)
+                    for c, m in zip(point.contacts, settled)]
             values, vectors = np.linalg.eig(A + B @ feedback_matrix(point, lins))
             near = np.abs(values - lam) < 0.1 * abs(lam)
             if not near.any():

@@ -154,9 +154,9 @@ def harmonic_response(contact, law: str, patch: ContactPatch, xi: float, eta: fl
     xi, eta [-], phi [1/m] and patch, then drive it with signal = eta, xi or load:
     eta(t) = eta + amplitude sin(2 pi f t) (or xi), or F3(t) = F3 (1 + amplitude sin),
     the semi-axes as (F3(t) / F3)^(1/3) (Hertz, Eq. 18); each step of dt [s] takes a
-    creepage at mid-step, the load at the step's end, and the force at its end. After the patch has forgotten the start
-    (two patch lengths 2a rolled, rounded up to whole periods), the force over ``periods``
-    periods is fitted with a constant and the sine and cosine at f (least squares).
+    creepage at mid-step, the load at the step's end, and the force at its end. After the
+    patch has forgotten the start (two patch lengths 2a rolled, rounded up to whole
+    periods), the force over ``periods`` periods is fitted with a constant and the sine and cosine at f (least squares).
     ``steady``: the forces of a memory the caller has settled already (then no settling)."""
     if signal not in HARMONIC_INPUTS:
         raise ValueError(f"signal must be one of {HARMONIC_INPUTS}, not {signal!r}")
@@ -222,9 +222,9 @@ def compare_harmonic(patch: ContactPatch, xi: float, eta: float, phi: float,
     enlarged 1.1 times, room for the load's swing) driven alike (``harmonic_response``);
     amplitude: of the creepage (default 5 % of its steady value, at least 1e-5) or of the
     load (relative, default 0.05)."""
+    creepage = {"eta": abs(eta), "xi": abs(xi)}.get(signal)     # None for the load
     if amplitude is None:
-        base = {"eta": abs(eta), "xi": abs(xi)}.get(signal, 1.0)
-        amplitude = max(0.05 * base, 1e-5)
+        amplitude = max(0.05 * (1.0 if creepage is None else creepage), 1e-5)
     fast = harmonic_response(TransientFastsim(fastsim_grid or FastsimGrid(25, 25), friction,
                                               V0, patch.a, capacity=1.3),
                              "fastsim-transient", patch, xi, eta, phi, V0, dt, frequency,
@@ -237,7 +237,6 @@ def compare_harmonic(patch: ContactPatch, xi: float, eta: float, phi: float,
     mu_f3 = friction.coefficient(V0 * math.hypot(xi, eta)) * patch.F3
     steady = math.hypot(fast.steady[0] - exact.steady[0],
                         fast.steady[1] - exact.steady[1]) / mu_f3
-    creepage = {"eta": abs(eta), "xi": abs(xi)}.get(signal)
     scale = mu_f3 / creepage if creepage else mu_f3
     return HarmonicComparison(fast, exact, abs(ratio) - 1.0, math.degrees(np.angle(ratio)),
                               abs(fast.transfer - exact.transfer) / scale, steady)

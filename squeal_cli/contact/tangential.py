@@ -200,7 +200,7 @@ class TransientFastsim:
             raise ValueError("rolling speed V0 must be > 0")
         self.spacing = 2.0 * self.reference_a / self.grid.n_elements
         # + 2 for the elements straddling the edges, + VECTOR_BLOCK so that the kernel's
-        # whole vector blocks fit in one piece of the ring (kernels.fastsim._unwrapped)
+        # whole vector blocks fit in one piece of the ring (kernels.fastsim._rolled)
         n_lattice = (int(np.ceil(2.0 * self.capacity * self.reference_a / self.spacing))
                      + 2 + VECTOR_BLOCK)
         self.traction = np.zeros((self.grid.n_strips, n_lattice, 2))

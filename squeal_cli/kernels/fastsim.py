@@ -283,13 +283,13 @@ def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, 
     taken for every element, the result selected where the element is in contact) and run
     in place over the contiguous pieces of the ring buffer (one, as the caller pads the
     ranges to whole VECTOR_BLOCKs and rolls the ring), so that it vectorises with no
-    scalar remainder (multiply-adds contracted to FMAs, round-off only); xs (n,): the lattice positions x_top - i spacing [m] (loaded, not converted
-    from the index: AVX2 has no vector int64-to-double conversion); x_eff / a,
+    scalar remainder (multiply-adds contracted to FMAs, round-off only); xs (n,): the
+    lattice positions x_top - i spacing [m] (loaded, not converted from the index: AVX2 has no vector int64-to-double conversion); x_eff / a,
     (x0 - x) / travel and L_eff excess / dt as products with inv_a = 1 / a, inv_travel =
     1 / travel and slip_scale = L_eff / dt (passed in, so that the compiler cannot turn them
     back into divisions). ``sums`` (ny, 4) receives each strip's sums of p_x w, p_y w,
-    (x p_y - y p_x) w and shape w (w = 0 out of contact). Reassociating the sums (for the vector loop) changes
-    them by round-off only. ``skip``: update nothing (the local law, whose mu differs from
+    (x p_y - y p_x) w and shape w (w = 0 out of contact). Reassociating the sums (for the
+    vector loop) changes them by round-off only. ``skip``: update nothing (the local law, whose mu differs from
     element to element; docs/dynamics.md says why it is called then)."""
     ny = yn.shape[0]
     n = slip_flat.shape[0] // ny
@@ -324,8 +324,8 @@ def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, 
                 # in contact: centre past the leading edge, inside the ellipse (& not and:
                 # a short-circuit stops the vectorisation)
                 active = (x < x0) & (r2 > 0.0)
-                shape = r2 if parabolic else math.sqrt(max(r2, 0.0))   # finite; unused
-                weight = hi - lo if active else 0.0                   # out of contact
+                shape = r2 if parabolic else math.sqrt(max(r2, 0.0))   # finite everywhere;
+                weight = hi - lo if active else 0.0     # out of contact, weight 0 drops it
                 inside = min(1.0, (x0 - x) * inv_travel)   # the part of the step in contact
                 old_x = flat[2 * q]
                 old_y = flat[2 * q + 1]
