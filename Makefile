@@ -32,27 +32,41 @@ test: $(VENV)/.installed-test
 # same cases with constant friction, and sensitivity sweeps of cases a and c with the wheel
 # materials' loss factors times 3 (rubber 0.3, the upper end of the literature range);
 # results in study/paper/results (not committed), reports and findings in study/paper
-# (committed).
+# (committed). The eight sweeps and six reports are independent jobs run PAPER_JOBS at a
+# time (each sweep on 2 workers), the longest first: one job's start-up (imports, worker
+# processes) and its last point overlap another's work, and the single-process reports
+# run beside the sweeps. Every sweep runs each time (it resumes: stored points are kept).
 PAPER := study/paper
-PAPER_SWEEP = $(BIN)/squeal sweep --quiet
+PAPER_JOBS ?= 3
+PAPER_SWEEP = $(BIN)/squeal sweep --quiet -j 1
+# started in this order: the longest sweep, then each report's sweep and the report
+PAPER_RUNS := c_loss3 b c c_constant b_constant a a_constant a_loss3
+PAPER_REPORTS := b c c_constant b_constant a a_constant
+SETS_constant := --set friction.law=constant
+SETS_loss3 := --set wheel.loss_factor_scale=3
+REPORT_OPTIONS_ := --csv
+REPORT_OPTIONS_constant := --loudest 1
+case_of = $(word 1,$(subst _, ,$(1)))
+variant_of = $(word 2,$(subst _, ,$(1)))
+
 paper: $(VENV)/.installed
 	mkdir -p $(PAPER)/results
-	for c in a b c; do \
-	  $(PAPER_SWEEP) configs/cases/paper_case_$$c.yaml -o $(PAPER)/results/case_$$c.h5 || exit 1; \
-	  $(BIN)/squeal report $(PAPER)/results/case_$$c.h5 -o $(PAPER)/case_$$c --csv || exit 1; \
-	done
-	for c in a b c; do \
-	  $(PAPER_SWEEP) configs/cases/paper_case_$$c.yaml --set friction.law=constant \
-	    -o $(PAPER)/results/case_$${c}_constant.h5 || exit 1; \
-	  $(BIN)/squeal report $(PAPER)/results/case_$${c}_constant.h5 -o $(PAPER)/case_$${c}_constant \
-	    --loudest 1 || exit 1; \
-	done
-	for c in a c; do \
-	  $(PAPER_SWEEP) configs/cases/paper_case_$$c.yaml --set wheel.loss_factor_scale=3 \
-	    -o $(PAPER)/results/case_$${c}_loss3.h5 || exit 1; \
-	done
-	$(BIN)/python scripts/paper_findings.py $(PAPER)/results > $(PAPER)/findings.md
+	$(MAKE) --no-print-directory -j$(PAPER_JOBS) --output-sync=line paper-study
 	@echo "findings: $(PAPER)/findings.md; reports: $(PAPER)/case_*/index.html"
+
+.PHONY: paper-study paper-force
+paper-study: $(PAPER)/results/case_c_loss3.h5 $(PAPER_REPORTS:%=$(PAPER)/case_%/index.html) \
+  $(PAPER)/findings.md
+
+$(PAPER)/results/case_%.h5: paper-force
+	$(PAPER_SWEEP) configs/cases/paper_case_$(call case_of,$*).yaml \
+	  $(SETS_$(call variant_of,$*)) -o $@
+
+$(PAPER)/case_%/index.html: $(PAPER)/results/case_%.h5
+	$(BIN)/squeal report $< -o $(PAPER)/case_$* $(REPORT_OPTIONS_$(call variant_of,$*))
+
+$(PAPER)/findings.md: $(PAPER_RUNS:%=$(PAPER)/results/case_%.h5)
+	$(BIN)/python scripts/paper_findings.py $(PAPER)/results > $@
 
 # The same grid with Kalker's exact transient theory in the time domain (issue 16,
 # docs/paper-comparison.md "The contact model's part"): about an hour on 2 cores, so not

@@ -152,11 +152,11 @@ LOSS_SCALE = 3.0     # the sensitivity sweeps' wheel.loss_factor_scale (Makefile
 def damping_section() -> str:
     """The default wheel's damping of the deciding modes: the ratio in use, its parts
     and where it comes from, at the shipped loss factors and at LOSS_SCALE times them."""
-    from squeal_cli.analysis.model import DEFAULT_WHEEL
-    from squeal_cli.dynamics.wheel_geometry import generate_wheel_modes, load_geometry
-    modes, _ = generate_wheel_modes(*load_geometry(DEFAULT_WHEEL))
+    from squeal_cli.analysis.model import DEFAULT_WHEEL, default_wheel_modes
+    from squeal_cli.dynamics.wheel_geometry import load_geometry
+    modes = default_wheel_modes()
     scaled = modes.with_loss_factor_scale(LOSS_SCALE)
-    names = list(modes.strain_energy_fractions)
+    names = list(load_geometry(DEFAULT_WHEEL)[0].materials)     # in the geometry's order
     loss = ", ".join(f"{name} {modes.loss_factors[name]:g}" for name in names)
     rows = [f"## Wheel damping of the deciding modes (default wheel: loss factors {loss})", "",
             "| mode | f [Hz] | ζ in use | source | " + " | ".join(f"{n} part" for n in names)

@@ -475,3 +475,36 @@ def test_points_are_handed_out_longest_first():
               point("e", 2, enabled=False), point("f", 1)]
     stored = {"f": {"wall_s": 3.0}, "c": {"wall_s": None}}
     assert [p.point_id for p in longest_first(points, stored)] == ["f", "b", "a", "c", "d", "e"]
+
+
+BLAS_THREADS_AFTER_A_POINT = """
+import json, sys, tempfile
+from threadpoolctl import threadpool_info
+from squeal_cli.config import load_case
+from squeal_cli.plan import build_plan
+from squeal_cli.sweep.runner import _work
+
+def blas():
+    return sorted({i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"})
+
+plan = build_plan(load_case(sys.argv[1]))
+before = blas()
+with tempfile.TemporaryDirectory() as d:
+    records = _work(plan.loaded, plan.points[:1], d, "run")
+print(json.dumps({"before": before, "after": blas(), "status": records[0]["status"]}))
+"""
+
+
+def test_points_run_with_one_blas_thread():
+    """A point runs with BLAS limited to one thread, also where it runs in the sweep's own
+    process (-j 1; idle OpenBLAS threads spin between the CEA's eigenvalue problems): a
+    process that starts with two BLAS threads has one after its first point."""
+    env = {k: v for k, v in os.environ.items() if not k.endswith("_NUM_THREADS")}
+    env["OPENBLAS_NUM_THREADS"] = "2"
+    result = subprocess.run([sys.executable, "-c", BLAS_THREADS_AFTER_A_POINT, str(SMOKE)],
+                            cwd=REPO, env=env, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    seen = json.loads(result.stdout.strip().splitlines()[-1])
+    assert seen["before"] == [2]
+    assert seen["after"] == [1]
+    assert seen["status"] != "failed"

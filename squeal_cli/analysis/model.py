@@ -109,6 +109,11 @@ def wheel_modes(loaded: LoadedCase, case: Case) -> WheelModes:
     return _wheel_from_geometry(str(path), file_digest(path))
 
 
+def default_wheel_modes() -> WheelModes:
+    """The shipped default wheel's modal model (its FE modes, from the disk cache)."""
+    return _wheel_from_geometry(str(DEFAULT_WHEEL), file_digest(DEFAULT_WHEEL))
+
+
 def rail_modes(loaded: LoadedCase, case: Case):
     """The rail's equivalent modes named by the case, per direction."""
     modes_file = loaded.data_file(("rail", "modes_file"))

@@ -63,6 +63,7 @@ from pathlib import Path
 
 import numpy as np
 from joblib import Parallel, delayed, parallel_config
+from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
 from squeal_cli.analysis.cea import complex_eigenvalue_analysis
@@ -278,6 +279,18 @@ def _run_with_timeout(loaded, point, directory: Path, timeout_s: float) -> dict:
 
 
 _SHARDS: dict[tuple[str, str], ShardWriter] = {}     # (directory, sweep run) -> this process's
+_BLAS_LIMIT: list = []      # this process's one-thread limit, once set
+
+
+def _one_blas_thread() -> None:
+    """Limit this process's BLAS (OpenBLAS) to one thread, once: a point's linear algebra
+    (the CEA's eigenvalue problems of a few hundred states) gains nothing from a second
+    thread, and OpenBLAS's idle threads spin between calls, so a sweep run in the parent
+    (one worker) took half as much CPU again as it needs. Loky's workers start with one
+    thread already (joblib's environment), Dask's too (:func:`_backend`); the limit is
+    set at run time because the library is loaded before the first point."""
+    if not _BLAS_LIMIT:
+        _BLAS_LIMIT.append(threadpool_limits(limits=1, user_api="blas"))
 
 
 def _shard(directory: str, run: str) -> ShardWriter:
@@ -296,7 +309,7 @@ def _work(loaded, points, directory: str, run: str, timeout_s: float | None = No
     ``timeout_s`` is given), append each record to this worker's shard as soon as the
     point is done, flush the shard to the disk at the end of the chunk and return the
     records. The case (``loaded``) comes once per chunk, not once per point."""
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    _one_blas_thread()
     if parent_pid is not None and os.getpid() != parent_pid:
         _ignore_sigint()
     shard = _shard(directory, run)
