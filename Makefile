@@ -59,11 +59,11 @@ paper-study: $(PAPER)/results/case_c_loss3.h5 $(PAPER_REPORTS:%=$(PAPER)/case_%/
   $(PAPER)/findings.md
 
 $(PAPER)/results/case_%.h5: paper-force
-	$(PAPER_SWEEP) configs/cases/paper_case_$(call case_of,$*).yaml \
-	  $(SETS_$(call variant_of,$*)) -o $@
+	$(strip $(PAPER_SWEEP) configs/cases/paper_case_$(call case_of,$*).yaml \
+	  $(SETS_$(call variant_of,$*)) -o $@)
 
 $(PAPER)/case_%/index.html: $(PAPER)/results/case_%.h5
-	$(BIN)/squeal report $< -o $(PAPER)/case_$* $(REPORT_OPTIONS_$(call variant_of,$*))
+	$(strip $(BIN)/squeal report $< -o $(PAPER)/case_$* $(REPORT_OPTIONS_$(call variant_of,$*)))
 
 $(PAPER)/findings.md: $(PAPER_RUNS:%=$(PAPER)/results/case_%.h5)
 	$(BIN)/python scripts/paper_findings.py $(PAPER)/results > $@
