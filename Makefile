@@ -50,7 +50,6 @@ case_of = $(word 1,$(subst _, ,$(1)))
 variant_of = $(word 2,$(subst _, ,$(1)))
 
 paper: $(VENV)/.installed
-	mkdir -p $(PAPER)/results
 	$(MAKE) --no-print-directory -j$(PAPER_JOBS) --output-sync=line paper-study
 	@echo "findings: $(PAPER)/findings.md; reports: $(PAPER)/case_*/index.html"
 
@@ -58,7 +57,10 @@ paper: $(VENV)/.installed
 paper-study: $(PAPER)/results/case_c_loss3.h5 $(PAPER_REPORTS:%=$(PAPER)/case_%/index.html) \
   $(PAPER)/findings.md
 
-$(PAPER)/results/case_%.h5: paper-force
+$(PAPER)/results:
+	mkdir -p $@
+
+$(PAPER)/results/case_%.h5: paper-force | $(PAPER)/results
 	$(strip $(PAPER_SWEEP) configs/cases/paper_case_$(call case_of,$*).yaml \
 	  $(SETS_$(call variant_of,$*)) -o $@)
 
