@@ -33,9 +33,10 @@ test: $(VENV)/.installed-test
 # materials' loss factors times 3 (rubber 0.3, the upper end of the literature range);
 # results in study/paper/results (not committed), reports and findings in study/paper
 # (committed). The eight sweeps and six reports are independent jobs run PAPER_JOBS at a
-# time (each sweep on 2 workers), the longest first: one job's start-up (imports, worker
-# processes) and its last point overlap another's work, and the single-process reports
-# run beside the sweeps. Every sweep runs each time (it resumes: stored points are kept).
+# time, the longest first, each in one process (a sweep with -j 1: no worker processes to
+# start): one job's start-up and a sweep's last points overlap another's work, and the
+# single-process reports run beside the sweeps (docs/paper-comparison.md, "Speed").
+# Every sweep runs each time (it resumes: stored points are kept).
 PAPER := study/paper
 PAPER_JOBS ?= 3
 PAPER_SWEEP = $(BIN)/squeal sweep --quiet -j 1
@@ -68,7 +69,7 @@ $(PAPER)/case_%/index.html: $(PAPER)/results/case_%.h5
 	$(strip $(BIN)/squeal report $< -o $(PAPER)/case_$* $(REPORT_OPTIONS_$(call variant_of,$*)))
 
 $(PAPER)/findings.md: $(PAPER_RUNS:%=$(PAPER)/results/case_%.h5)
-	$(BIN)/python scripts/paper_findings.py $(PAPER)/results > $@
+	$(BIN)/python scripts/paper_findings.py $(PAPER)/results > $@.tmp && mv $@.tmp $@
 
 # The same grid with Kalker's exact transient theory in the time domain (issue 16,
 # docs/paper-comparison.md "The contact model's part"): about an hour on 2 cores, so not
