@@ -105,8 +105,9 @@ def wheel_modes(loaded: LoadedCase, case: Case) -> WheelModes:
     geometry = loaded.data_file(("wheel", "geometry_file"))
     if modes_file is not None:
         return _wheel_from_file(str(modes_file), file_digest(modes_file))
-    path = geometry or DEFAULT_WHEEL
-    return _wheel_from_geometry(str(path), file_digest(path))
+    if geometry is None:
+        return default_wheel_modes()
+    return _wheel_from_geometry(str(geometry), file_digest(geometry))
 
 
 def default_wheel_modes() -> WheelModes:

@@ -59,6 +59,7 @@ import traceback
 import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -279,9 +280,7 @@ def _run_with_timeout(loaded, point, directory: Path, timeout_s: float) -> dict:
 
 
 _SHARDS: dict[tuple[str, str], ShardWriter] = {}     # (directory, sweep run) -> this process's
-_BLAS_LIMIT: list = []      # this process's one-thread limit, once set
-
-
+@cache
 def _one_blas_thread() -> None:
     """Limit this process's BLAS (OpenBLAS) to one thread, once: a point's linear algebra
     (the CEA's eigenvalue problems of a few hundred states) gains nothing from a second
@@ -289,8 +288,7 @@ def _one_blas_thread() -> None:
     (one worker) took half as much CPU again as it needs. Loky's workers start with one
     thread already (joblib's environment), Dask's too (:func:`_backend`); the limit is
     set at run time because the library is loaded before the first point."""
-    if not _BLAS_LIMIT:
-        _BLAS_LIMIT.append(threadpool_limits(limits=1, user_api="blas"))
+    threadpool_limits(limits=1, user_api="blas")
 
 
 def _shard(directory: str, run: str) -> ShardWriter:
