@@ -280,6 +280,8 @@ def _run_with_timeout(loaded, point, directory: Path, timeout_s: float) -> dict:
 
 
 _SHARDS: dict[tuple[str, str], ShardWriter] = {}     # (directory, sweep run) -> this process's
+
+
 @cache
 def _one_blas_thread() -> None:
     """Limit this process's BLAS (OpenBLAS) to one thread, once: a point's linear algebra
