@@ -101,3 +101,19 @@ def test_help_loads_no_library_and_validate_no_sweep_engine():
     assert "squeal_cli.plan" in validate
     assert not validate & {"squeal_cli.sweep.runner", "squeal_cli.analysis.timedomain",
                            "squeal_cli.report.build", "matplotlib", "dask", "joblib"}, validate
+
+
+WORKER_IMPORTS = """
+import sys
+import squeal_cli.sweep.runner
+print(sorted(m for m in sys.modules if m.startswith(("scipy.signal", "scipy.stats",
+                                                      "matplotlib"))))
+"""
+
+
+def test_a_sweep_worker_imports_no_signal_statistics_or_plotting_library():
+    """What a sweep process imports to run points leaves out scipy.signal (and the
+    scipy.stats it pulls in) and matplotlib: about half a second per worker process."""
+    out = subprocess.run([sys.executable, "-c", WORKER_IMPORTS], capture_output=True,
+                         text=True, check=True, timeout=300).stdout
+    assert eval(out.strip().splitlines()[-1]) == []

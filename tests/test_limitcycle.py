@@ -38,3 +38,17 @@ def test_growth_counts_from_fifty_percent_over_the_record(rate, status):
     slowest growth a 0.5 s record resolves."""
     result = analyse(_trace(1e-4 * np.exp(rate * T) * np.sin(2 * np.pi * 800 * T), T), 2.78, 0.001)
     assert result.status == status
+
+
+def test_envelope_is_scipy_hilberts():
+    """The envelope's analytic signal is scipy.signal.hilbert's, odd and even lengths."""
+    from scipy.fft import next_fast_len
+    from scipy.signal import hilbert
+
+    from squeal_cli.analysis.limitcycle import _envelope
+    rng = np.random.default_rng(3)
+    for n in (999, 1000, 4097):
+        t = np.arange(n) * 5e-6
+        signal = np.exp(40.0 * t) * np.sin(2 * np.pi * 1500.0 * t) + 0.1 * rng.standard_normal(n)
+        reference = np.abs(hilbert(signal, N=next_fast_len(2 * n))[:n])
+        assert np.allclose(_envelope(signal), reference, rtol=1e-12, atol=1e-12 * reference.max())

@@ -294,6 +294,19 @@ def test_limit_cycle_analysis_of_a_very_short_trace_does_not_crash():
     assert result.status in ("stable", "squeal")
 
 
+def test_the_cheap_stability_bound_bounds_the_eigenvalues():
+    """rk4_step_warning first tries a norm bound of |lambda| (no eigenvalue problem): it
+    must lie above the largest |lambda| of A + B Gamma for every law's stuck contact, and
+    for transient FASTSIM on the paper's cases be tight enough to settle 5e-6 s alone."""
+    from squeal_cli.analysis.timedomain import RK4_LIMIT, _fastest, _fastest_bound, _stuck
+    for case, index in (("paper_case_a.yaml", 16), ("paper_case_b.yaml", 100)):
+        p, model = point(case, index)
+        for law in ("polach", "fastsim-transient", "exact-transient"):
+            gamma = _stuck(model, law)
+            assert _fastest_bound(model, gamma) >= _fastest(model, gamma)
+        assert _fastest_bound(model, _stuck(model, "fastsim-transient")) * 5e-6 <= RK4_LIMIT
+
+
 def test_rk4_step_warning():
     """With the contact stuck, Kalker's creep slopes as a damper put the paper's 5e-6 s
     beyond RK4's limit on case b (|lambda| dt = 3.9; a small enough step is not), but a

@@ -39,8 +39,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.fft
 from scipy.fft import next_fast_len
-from scipy.signal import hilbert, spectrogram
 
 from squeal_cli.analysis.timedomain import EARLY_WINDOW_S, GROWN, REASONS, Trace
 
@@ -161,9 +161,18 @@ def _rose(t: np.ndarray, envelope: np.ndarray, early: np.ndarray, growth: float)
 
 
 def _envelope(signal: np.ndarray) -> np.ndarray:
-    """Hilbert envelope, zero-padded against wrap-around."""
+    """Hilbert envelope (the modulus of the analytic signal), zero-padded against
+    wrap-around. The analytic signal is formed from the FFT as ``scipy.signal.hilbert``
+    forms it (positive frequencies doubled, negative ones dropped); not calling that
+    function keeps scipy.signal, a third of a second to import, out of every sweep worker."""
     n = len(signal)
-    return np.abs(hilbert(signal, N=next_fast_len(2 * n))[:n])
+    m = next_fast_len(2 * n)
+    weight = np.zeros(m)
+    weight[0] = 1.0
+    weight[1:(m + 1) // 2] = 2.0
+    if m % 2 == 0:
+        weight[m // 2] = 1.0
+    return np.abs(scipy.fft.ifft(scipy.fft.fft(signal, m) * weight)[:n])
 
 
 def _late_trend(t: np.ndarray, signal: np.ndarray) -> float:
@@ -217,6 +226,7 @@ def _envelope_rate(t, envelope, after, final) -> float:
 
 def velocity_spectrogram(time: np.ndarray, signal: np.ndarray, window_s: float = 0.01):
     """(frequencies [Hz], times [s], level dB re 1e-6 m/s) of a velocity signal."""
+    from scipy.signal import spectrogram   # reports only: kept out of the workers
     fs = 1.0 / float(np.median(np.diff(time)))
     nper = max(16, int(window_s * fs))
     f, tt, power = spectrogram(signal, fs=fs, window="hann", nperseg=nper, noverlap=nper // 2,

@@ -22,7 +22,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import spectrogram
 
 from squeal_cli.acoustics.levels import (A_REF, P_REF, V_REF, W_REF, a_weighting_db, band_sums,
                                          db, mean_square_spectrum, third_octave_bands)
@@ -173,6 +172,7 @@ def microphone_spectrogram(time: np.ndarray, modal_velocity: np.ndarray, acousti
                            ground: bool = True, window_s: float = 0.01):
     """(frequencies [Hz], times [s], SPL [dB re 2e-5 Pa] (f, t)) at a microphone over the
     whole trace (like the paper's Fig. 15)."""
+    from scipy.signal import spectrogram   # reports only: kept out of the workers
     fs = 1.0 / float(np.median(np.diff(time)))
     nper = max(16, int(window_s * fs))
     f, tt, psd = spectrogram(modal_velocity.T, fs=fs, window="hann", nperseg=nper,
@@ -195,6 +195,7 @@ def sensor_spectrogram(time: np.ndarray, modal_velocity: np.ndarray, shape: np.n
                        window_s: float = 0.01):
     """(frequencies [Hz], times [s], acceleration level [dB re 1e-6 m/s^2] (f, t)) of a
     sensor whose shape component per mode is ``shape`` (m,) (like the paper's Fig. 16)."""
+    from scipy.signal import spectrogram   # reports only: kept out of the workers
     fs = 1.0 / float(np.median(np.diff(time)))
     nper = max(16, int(window_s * fs))
     f, tt, psd = spectrogram(modal_velocity @ shape, fs=fs, window="hann", nperseg=nper,

@@ -145,7 +145,10 @@ def rk4_step_warning(point: PointModel, dt: float, trace: Trace | None = None,
     cases at 5e-6 s: damper bound 2.5 (case a) and 3.9 (case b), reached at most 0.9 in
     the runs (case b, point 100, Polach); spring 0.18; every limit cycle converged
     (docs/dynamics.md)."""
-    stuck = _fastest(point, _stuck(point, law))
+    gamma = _stuck(point, law)
+    if _fastest_bound(point, gamma) * dt <= RK4_LIMIT:
+        return None                         # certainly within (no eigenvalue problem)
+    stuck = _fastest(point, gamma)
     if stuck * dt <= RK4_LIMIT:
         return None
     if law in ("fastsim-transient", "exact-transient") or trace is None:
@@ -182,6 +185,21 @@ def _stuck(point: PointModel, law: str) -> np.ndarray:
                 beta[3 * i + j, 3 * i + j] = -point.G * c.at_load.a * c.at_load.b * C / point.V0
         alpha[3 * i + 2, 3 * i + 2] = -c.at_load.k_H
     return np.hstack([beta, alpha]) @ point.coupled.relative_output()
+
+
+def _fastest_bound(point: PointModel, Gamma: np.ndarray) -> float:
+    """An upper bound of the largest |lambda| of A + B Gamma [1/s] without its eigenvalues:
+    the row-sum norm of D (A + B Gamma) D^-1 (similar, so the same eigenvalues, each at most
+    any induced norm), D scaling every coordinate state by its mode's omega so that an
+    oscillator's block has entries of order omega rather than omega^2. On the paper's cases
+    with transient FASTSIM stuck it is 1.6-2.0 / dt at 5e-6 s (the eigenvalues: 0.18 / dt),
+    which spares the eigenvalue problem of every point (about 6 ms)."""
+    A, B = point.coupled.matrices()
+    vel, pos = point.coupled.state_indices()
+    scale = np.ones(A.shape[0])
+    scale[pos] = np.sqrt(np.maximum(np.abs(A[vel, pos]), 1e-300))   # omega of each mode
+    S = scale[:, None] * (A + B @ Gamma) / scale[None, :]
+    return float(np.max(np.sum(np.abs(S), axis=1)))
 
 
 def _fastest(point: PointModel, feedback) -> float:

@@ -66,6 +66,7 @@ import numpy as np
 from numba import njit
 
 from squeal_cli.kernels.friction import CURVE_MU0, FALLING, FALLING_LOCAL, friction_mu
+from squeal_cli.kernels.stack import align_stack
 
 
 @njit(cache=True)
@@ -291,6 +292,7 @@ def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, 
     (x p_y - y p_x) w and shape w (w = 0 out of contact). Reassociating the sums (for the
     vector loop) changes them by round-off only. ``skip``: update nothing (the local law, whose mu differs from
     element to element; docs/dynamics.md says why it is called then)."""
+    align_stack()                              # its spills aligned (kernels.stack)
     ny = yn.shape[0]
     n = slip_flat.shape[0] // ny
     half = 0.5 * spacing
@@ -405,6 +407,7 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     and the bound is applied where the step ends. A mid-step patch without contact takes
     the end's. Other arguments as ``fastsim_transient_forces``.
     """
+    align_stack()                              # its spills aligned (kernels.stack)
     ny, n = slip.shape
     if memory.shape[0] < 3 + 2 * ny:
         raise ValueError("transient FASTSIM: memory needs 3 + 2 n_strips entries")
@@ -458,18 +461,25 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     xs = work[7 * ny:]                         # the lattice positions
     for i in range(n):
         xs[i] = x_top - i * spacing
-    # the lattice positions touching each strip; the slots that touched the strip in the
-    # previous step and no longer do are zeroed
+    # the lattice positions i (x = x_top - i spacing) touching each strip (x - half < x0
+    # and x + half > -x0), first and last, in floats: a loop without branches, which
+    # vectorises (at a tie within round-off an element of zero overlap may count or not:
+    # either way it adds nothing)
+    top = float(n)
+    for j in range(ny):
+        x0 = a * math.sqrt(1.0 - yn[j] * yn[j])
+        first = min(max(np.floor((x_top - half - x0) * inv_spacing) + 1.0, 0.0), top)
+        ranges[3 * j] = first
+        ranges[3 * j + 1] = min(max(np.ceil((x_top + half + x0) * inv_spacing) - 1.0,
+                                    first - 1.0), top - 1.0)
+        ranges[3 * j + 2] = x0
+    # the slots that touched a strip in the previous step and no longer do are zeroed;
+    # the ranges are extended to whole vector blocks
     lo_all = n                                 # the blocks' extent over all strips
     hi_all = -1
     for j in range(ny):
-        yn2 = yn[j] * yn[j]
-        x0 = a * math.sqrt(1.0 - yn2)
-        # the lattice positions i (x = x_top - i spacing) touching the strip (x - half < x0
-        # and x + half > -x0): first and last (at a tie within round-off an element of
-        # zero overlap may count or not: either way it adds nothing)
-        first = min(max(math.floor((x_top - half - x0) * inv_spacing) + 1, 0), n)
-        last = min(max(math.ceil((x_top + half + x0) * inv_spacing) - 1, first - 1), n - 1)
+        first = int(ranges[3 * j])
+        last = int(ranges[3 * j + 1])
         # the previous step's range, in this step's positions (the slots moved on past
         # the lattice's end have been zeroed as the new upstream elements), is zeroed
         # upstream and downstream of [first, last]
@@ -490,7 +500,6 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
             hi_all = max(hi_all, last)
         ranges[3 * j] = first
         ranges[3 * j + 1] = last
-        ranges[3 * j + 2] = x0
     if lo_all <= hi_all and head + lo_all < n <= head + hi_all:
         # the blocks wrap past the ring's end: roll it so that they lie in one piece, with
         # the head as far from slot 0 as that allows (it moves towards 0 as the wheel rolls)

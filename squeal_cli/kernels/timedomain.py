@@ -75,6 +75,7 @@ from squeal_cli.kernels.layout import (ABS_C, ABS_INDEX, ABS_INV_SQRT_M, ABS_K, 
                                       PERTURB_SHAPE, PERTURB_START, SPEC_PARABOLIC,
                                       SPEC_SPACING, STOP_EVERY, STOP_RULE)
 from squeal_cli.kernels.polach import polach_forces
+from squeal_cli.kernels.stack import align_stack
 
 STEADY_FASTSIM = 0
 POLACH = 1
@@ -321,6 +322,7 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
     The step is written out in this one function; ``contact_forces`` is the same contact
     law as a function.
     """
+    align_stack()                          # its spills aligned (kernels.stack)
     n = omega.shape[0]
     nc = contact.shape[0]
     q = np.zeros(n)
@@ -596,6 +598,7 @@ def integrate_exact_modal(Phi, G0, G1, Crel, Cw_out, Cr_out, contact, law, frict
     with the traction rate at the mean of the start and the prediction (mid-step) and the
     bound at the prediction; the normal force is Hertz's at both. Exact transient
     likewise: the creepages at the mean, the patch at the prediction."""
+    align_stack()                          # its spills aligned (kernels.stack)
     n = Phi.shape[0]
     nc = contact.shape[0]
     X = np.zeros((4, n))                   # q, q' at the step's start; predicted at its end
