@@ -42,7 +42,7 @@ FALLING = 1
 CURVE = FrictionLaw("falling", 0.45, 0.4, 0.6).curve   # globals are compile-time constants
 
 
-@njit(cache=True)
+@njit  # not cached: Numba's cache of a caller keeps the kernels it was compiled with
 def _loop_steady(n, a, b, F3, G, C11, C22, C23, yn, x0n, xn, wn, shape, integral, state):
     total = 0.0
     for i in range(n):
@@ -53,7 +53,7 @@ def _loop_steady(n, a, b, F3, G, C11, C22, C23, yn, x0n, xn, wn, shape, integral
     return total
 
 
-@njit(cache=True)
+@njit  # not cached: Numba's cache of a caller keeps the kernels it was compiled with
 def _loop_transient(n, a, b, F3, G, C11, C22, C23, yn, spacing, traction, slip, memory):
     total = 0.0
     for i in range(n):
@@ -64,7 +64,7 @@ def _loop_transient(n, a, b, F3, G, C11, C22, C23, yn, spacing, traction, slip, 
     return total
 
 
-@njit(cache=True)
+@njit  # not cached: Numba's cache of a caller keeps the kernels it was compiled with
 def _loop_polach(n, a, b, F3, G, C11, C22, C23):
     total = 0.0
     for i in range(n):
