@@ -144,7 +144,8 @@ def rk4_step_warning(point: PointModel, dt: float, trace: Trace | None = None,
     only as the elements roll out (over about 2a / V0, far beyond a step). On the paper's
     cases at 5e-6 s: damper bound 2.5 (case a) and 3.9 (case b), reached at most 0.9 in
     the runs (case b, point 100, Polach); spring 0.18; every limit cycle converged
-    (docs/dynamics.md)."""
+    (docs/dynamics.md). Each bound is first tried as a norm bound (``_fastest_bound``), which
+    needs no eigenvalues."""
     gamma = _stuck(point, law)
     if _fastest_bound(point, gamma) * dt <= RK4_LIMIT:
         return None                         # certainly within (no eigenvalue problem)
