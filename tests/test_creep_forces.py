@@ -394,3 +394,25 @@ def test_a_patch_longer_than_the_transient_lattice_stops_with_a_clear_error():
     fastsim_transient_forces(0.99 * half, TREAD.b, TREAD.F3, *args)       # fits
     with pytest.raises(ValueError, match="longer than its lattice"):
         fastsim_transient_forces(1.01 * half, TREAD.b, TREAD.F3, *args)
+
+
+def test_transient_fastsim_without_slip_rates_steps_alike():
+    """``slip_rates=False`` (the time-domain kernels) changes neither the forces nor the
+    tractions, with Polach's falling friction and a normal load that varies, and leaves the
+    slip rates unwritten; with them (the default) the sliding elements have rates."""
+    from squeal_cli.kernels.fastsim import fastsim_transient_midpoint
+    law = FrictionLaw("falling", 0.45, 0.4, 0.6)
+    grid = FastsimGrid(25, 25)
+    c = TREAD.coefficients
+    with_rates, without = (TransientFastsim(grid, law, V0, TREAD.a) for _ in range(2))
+    for k in range(1500):
+        scale = 1.0 + 0.1 * math.sin(2 * math.pi * k / 300)        # the load varies
+        a, b, F3 = TREAD.a * scale ** (1 / 3), TREAD.b * scale ** (1 / 3), TREAD.F3 * scale
+        eta = 0.05 + 0.01 * math.sin(2 * math.pi * k / 200)
+        forces = [fastsim_transient_midpoint(
+            a, b, F3, 0.0, eta, a, b, F3, 0.0, eta, G, c.C11, c.C22, c.C23, -0.07, law.code,
+            law.curve, V0, grid.yn, False, t.spacing, 5e-6, t.traction, t.slip, t.memory, rates)
+            for t, rates in ((with_rates, True), (without, False))]
+        assert forces[0] == forces[1]
+    assert np.array_equal(with_rates.traction, without.traction)
+    assert not without.slip.any() and with_rates.slip.max() > 0.0

@@ -75,6 +75,6 @@ def test_transient_fastsim_kernels_realign_their_frames():
         fastsim._patch_update.py_func)
     sums = np.zeros((ny, 4))
     update(traction.reshape(-1), slip.reshape(-1), np.zeros(3 * ny), sums, 0, np.zeros(n),
-           3e-4, yn, 3e-3, 1.0, 1.0, 1.0, 1e-5, 1e5, 250.0, 1e6, False, 1.0, False)
+           3e-4, yn, 3e-3, 1.0, 1.0, 1.0, 1e-5, 1e5, 250.0, 1e6, False, 1.0, False, True)
     ir = update.inspect_llvm(update.signatures[0])
     assert _realigned(ir, "_patch_update")

@@ -276,7 +276,8 @@ def _edge_element(traction, slip, j, here, x, x0, a, yn2, y, half, travel, gx, g
 
 @njit(cache=True, error_model="numpy", fastmath={"reassoc", "nsz", "contract"})
 def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, gy0, g3,
-                  travel, inv_travel, inv_a, bound_scale, parabolic, slip_scale, skip):
+                  travel, inv_travel, inv_a, bound_scale, parabolic, slip_scale, skip,
+                  slip_rates):
     """The traction update of every lattice element touching each strip (lattice positions
     first..last of ``ranges``, x0 the strip's half length), with one mu for the patch
     (bound_scale = mu p_scale): the update of ``_edge_element`` written without branches
@@ -291,7 +292,8 @@ def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, 
     back into divisions). ``sums`` (ny, 4) receives each strip's sums of p_x w, p_y w,
     (x p_y - y p_x) w and shape w (w = 0 out of contact). Reassociating the sums (for the
     vector loop) changes them by round-off only. ``skip``: update nothing (the local law, whose mu differs from
-    element to element; docs/dynamics.md says why it is called then)."""
+    element to element; docs/dynamics.md says why it is called then). ``slip_rates``: False
+    leaves ``slip_flat`` as it is (its stores were 5-10 % of a step)."""
     align_stack()                              # its spills aligned (kernels.stack)
     ny = yn.shape[0]
     n = slip_flat.shape[0] // ny
@@ -343,8 +345,9 @@ def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, 
                 py = py * f if over else py
                 flat[2 * q] = px if active else old_x
                 flat[2 * q + 1] = py if active else old_y
-                slip_new = (m - bound) * slip_scale if over else 0.0
-                slip_flat[q] = slip_new if active else slip_flat[q]
+                if slip_rates:
+                    slip_new = (m - bound) * slip_scale if over else 0.0
+                    slip_flat[q] = slip_new if active else slip_flat[q]
                 sx += px * weight
                 sy += py * weight
                 sm += x_eff * py * weight          # minus y sx, after the loop
@@ -397,7 +400,7 @@ def _rolled(traction, slip, head, new_head):
 @njit(cache=True, error_model="numpy")
 def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G, C11, C22,
                                C23, phi, friction_kind, curve, V0, yn, parabolic,
-                               spacing, dt, traction, slip, memory):
+                               spacing, dt, traction, slip, memory, slip_rates=True):
     """Advance the patch from t to t + dt [s]; the creep forces (F1, F2, M3) at t + dt.
 
     a, b, F3, xi, eta: the patch at t + dt (which elements touch it, the traction bound
@@ -405,7 +408,9 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     at t + dt / 2, for the traction rate dp/dt = -V0 g (the creepages and flexibilities):
     the memory's increment over the step is then the midpoint rule, second order in dt,
     and the bound is applied where the step ends. A mid-step patch without contact takes
-    the end's. Other arguments as ``fastsim_transient_forces``.
+    the end's. slip_rates: False leaves ``slip`` unwritten where the patch has one mu
+    (Polach's law or mu0; nothing reads it there: the time-domain kernels pass False); the
+    local law always keeps it (its memory). Other arguments as ``fastsim_transient_forces``.
     """
     align_stack()                              # its spills aligned (kernels.stack)
     ny, n = slip.shape
@@ -512,7 +517,7 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     # one mu for the patch: all elements at once; local: element by element below
     _patch_update(traction.reshape(2 * ny * n), slip.reshape(ny * n), ranges, sums, head,
                   xs, spacing, yn, b, gx0, gy0, g3, travel, 1.0 / travel, inv_a,
-                  mu_patch * p_scale, parabolic, L_eff / dt, local)
+                  mu_patch * p_scale, parabolic, L_eff / dt, local, slip_rates)
     if not local:
         for j in range(ny):
             F1 += sums[j, 0]

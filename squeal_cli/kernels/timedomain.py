@@ -213,7 +213,7 @@ def _transient_step(i, u3, v1, v2, u3_mid, v1_mid, v2_mid, contact, law, frictio
         law[i, LAW_C23], contact[i, COL_PHI0], int(friction[FRICTION_KIND]),
         friction[FRICTION_CURVE:], V0, grid[0],
         transient_spec[i, SPEC_PARABOLIC] > 0.5, transient_spec[i, SPEC_SPACING], dt,
-        traction[i], slip[i], memory[i])
+        traction[i], slip[i], memory[i], False)      # slip rates: read by the local law only
     return F1, F2
 
 
