@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from squeal_cli.contact.friction import FrictionLaw  # noqa: E402
 from squeal_cli.contact.hertz import shear_modulus  # noqa: E402
 from squeal_cli.contact.tangential import ContactPatch, FastsimGrid, TransientFastsim  # noqa: E402
-from squeal_cli.kernels.fastsim import fastsim_forces, fastsim_transient_forces  # noqa: E402
+from squeal_cli.kernels.fastsim import fastsim_forces, fastsim_transient_midpoint  # noqa: E402
 from squeal_cli.kernels.polach import polach_forces  # noqa: E402
 from tests.reference.contact_numpy import (TransientFastsimNumpy, fastsim_numpy,  # noqa: E402
                                            polach_numpy)
@@ -57,9 +57,13 @@ def _loop_steady(n, a, b, F3, G, C11, C22, C23, yn, x0n, xn, wn, shape, integral
 def _loop_transient(n, a, b, F3, G, C11, C22, C23, yn, spacing, traction, slip, memory):
     total = 0.0
     for i in range(n):
-        F1, F2, M3 = fastsim_transient_forces(a, b, F3, G, C11, C22, C23, 0.0, 0.05 + 1e-9 * i,
-                                              -0.07, FALLING, CURVE, V0, yn, False,
-                                              spacing, 5e-6, traction, slip, memory)
+        eta = 0.05 + 1e-9 * i
+        # as the time-domain kernels call it (kernels.timedomain._transient_step): the
+        # slip rates, which nothing reads there, not written
+        F1, F2, M3 = fastsim_transient_midpoint(a, b, F3, 0.0, eta, a, b, F3, 0.0, eta, G,
+                                                C11, C22, C23, -0.07, FALLING, CURVE, V0, yn,
+                                                False, spacing, 5e-6, traction, slip, memory,
+                                                False)
         total += F2
     return total
 
