@@ -81,7 +81,8 @@ def test_smoke_sweep_stores_real_results(smoke_run):
     assert all(abs(tdf[pid] - 535) < 15 for pid in ids)
     assert len(cea["freq_hz"]) == 8 * 10
     # what ended each run and when (analysis.time_domain.stop: settled, the default)
-    assert set(td["stop_rule"].astype(str)) <= {"end", "limit cycle", "decay", "divergence"}
+    assert set(td["stop_rule"].astype(str)) <= {"end", "limit cycle", "decay", "no growth",
+                                                     "divergence"}
     assert np.all((td["stop_time_s"] > 0.016) & (td["stop_time_s"] <= 0.15 + 1e-9))
     with h5py.File(out) as f:
         assert f["td"]["axial_db"].attrs["units"] == "dB re 1e-6 m/s"

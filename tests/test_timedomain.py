@@ -128,7 +128,8 @@ def test_contact_update_per_stage_or_per_step_agree_within_one_percent():
 def test_simulate_command_json_trace_and_plot(tmp_path):
     out, png = tmp_path / "t.h5", tmp_path / "f.png"
     result = CliRunner().invoke(main, ["simulate", str(CASES / "paper_case_a.yaml"), "--point", "16",
-                                       "--set", "analysis.time_domain.duration_s=0.2", "--json",
+                                       "--set", "analysis.time_domain.duration_s=0.2",
+                                       "--set", "analysis.time_domain.stop=full", "--json",
                                        "-o", str(out), "--plot", str(png)])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)           # a warning, if any, goes to stderr

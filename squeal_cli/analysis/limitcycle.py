@@ -30,8 +30,9 @@
 
 A record that the early stop ended (``analysis.time_domain.stop: settled``) is analysed in
 the same way: a settled limit cycle ends the run only once both components have been
-steady over its last half, a decay once they have fallen to a tenth of their level after
-the perturbation.
+steady over its last third (which holds the last quarter these figures are taken from)
+with no drift or other growing mode that would change them by the end of the record, a
+decay once both have stayed below half their level after the perturbation.
 """
 
 from __future__ import annotations

@@ -50,10 +50,13 @@ REASONS = {kernel.DIVERGED_NAN: "the state became NaN",
            kernel.DIVERGED_RUNAWAY: "the wheel velocity ran away (> 10 m/s)",
            kernel.LOST_CONTACT: "every contact point lost contact for more than 50 ms",
            kernel.EXACT_FAILED: "the exact contact solver did not converge"}
-# what ended a run (Trace.stop_rule): its whole record, a settled limit cycle, a decay
-# (stop: settled), or a divergence
+# what ended a run (Trace.stop_rule): its whole record, a settled limit cycle, a decay,
+# a steady vibration not above its level after the perturbation (stop: settled), or a
+# divergence
 STOP_RULES = {kernel.STABLE_RUN: "end", kernel.STOPPED_SETTLED: "limit cycle",
-              kernel.STOPPED_DECAYED: "decay", **{code: "divergence" for code in REASONS}}
+              kernel.STOPPED_DECAYED: "decay", kernel.STOPPED_NO_GROWTH: "no growth",
+              **{code: "divergence" for code in REASONS}}
+EARLY_STOPS = (kernel.STOPPED_SETTLED, kernel.STOPPED_DECAYED, kernel.STOPPED_NO_GROWTH)
 
 # The level after the perturbation is the RMS over [end + 5 ms, end + 15 ms); a record
 # whose level has grown beyond GROWN times it is growing (analysis.limitcycle, and the
@@ -62,17 +65,20 @@ EARLY_WINDOW_S = (0.005, 0.015)
 GROWN = 1.5
 # The early stop (analysis.time_domain.stop: settled; kernels.earlystop, docs/dynamics.md
 # "Early stop"): levels over whole periods in windows of at least 2 ms and 4 periods; a
-# limit cycle has settled when over the last half of the run (at least 40 ms and 50
-# periods) the levels of the span's two halves agree within 0.1 dB for both components,
-# the larger one's windows within 1 dB, and no other unstable CEA frequency grew by more
-# than 2 dB (10 ms blocks); a decay when the last 10 windows of both components are below
+# limit cycle has settled when over the last third of the run (at least 40 ms and 50
+# periods) the levels of the span's two halves agree within 0.1 dB for both components
+# and their drift, extrapolated to the end of the record, stays within 0.1 dB, the larger
+# one's windows within 1 dB, and no other unstable CEA frequency grew by more than 2 dB
+# (10 ms blocks) nor, growing on at its rate to the end of the record, would add more
+# than 0.1 dB to a level; a decay when the last 10 windows of both components are below
 # half their level after the perturbation and not above (0.1 dB) the 10 before them.
 STOP_SETTINGS = {layout.STOP_TOLERANCE: 10 ** (0.1 / 20), layout.STOP_SPREAD: 10 ** (1 / 20),
                  layout.STOP_WINDOW: 2e-3, layout.STOP_WINDOW_PERIODS: 4,
-                 layout.STOP_SPAN_FRACTION: 0.5, layout.STOP_SPAN_PERIODS: 50,
+                 layout.STOP_SPAN_FRACTION: 1 / 3, layout.STOP_SPAN_PERIODS: 50,
                  layout.STOP_SPAN_MIN: 0.04, layout.STOP_GROWN: GROWN,
                  layout.STOP_DECAYED: 0.5, layout.STOP_DECAY_WINDOWS: 10,
-                 layout.STOP_BLOCK: 0.01, layout.STOP_SECONDARY_GROWTH: 10 ** (2 / 20)}
+                 layout.STOP_BLOCK: 0.01, layout.STOP_SECONDARY_GROWTH: 10 ** (2 / 20),
+                 layout.STOP_DRIFT_DB: 0.1, layout.STOP_SECONDARY_DB: 0.1}
 
 
 @dataclass(frozen=True)
@@ -372,7 +378,7 @@ def simulate(point: PointModel, case, duration: float | None = None,
     if cea is None and td.stop == "settled" and case.analysis.cea.enabled:
         cea = complex_eigenvalue_analysis(point, cf.cea_law, case.analysis.cea.max_freq_hz,
                                           cf.n_strips, cf.traction_bound, cf.exact_grid)
-    stop = _stop_rule(td, p.start_s + p.duration_s, cea)
+    stop = _stop_rule(td, p.start_s + p.duration_s, cea, n_steps * td.dt_s)
     optional = absorbers
     if exact:                                  # after the absorbers' places (None: none)
         optional = (absorbers or (None, None)) + (exact,)
@@ -402,7 +408,7 @@ def simulate(point: PointModel, case, duration: float | None = None,
     trace = Trace(kept[:, 0], c["wheel_velocity_all"][:, 0], c["rail_velocity_all"][:, 0],
                   c["normal_force"], c["creepage"], c["penetration"], c["contact_force"],
                   c["wheel_velocity_all"], c["rail_velocity_all"],
-                  0 if status in (kernel.STOPPED_SETTLED, kernel.STOPPED_DECAYED) else int(status),
+                  0 if status in EARLY_STOPS else int(status),
                   int(steps), td.dt_s, wall, warning=None, full_rate=full,
                   stop_rule=STOP_RULES[int(status)],
                   wheel_modal_velocity=c["wheel_modal_velocity"])
@@ -499,12 +505,13 @@ def _with_absorbers(c, omega: np.ndarray, zeta: np.ndarray, Crel: np.ndarray):
     return omega, zeta, Crel, (shape, packed)
 
 
-def _stop_rule(td, perturbation_end: float, cea: CEAResult | None) -> np.ndarray:
+def _stop_rule(td, perturbation_end: float, cea: CEAResult | None,
+               end: float | None = None) -> np.ndarray:
     """The packed early-stop rule of a run (``kernels.layout`` STOP_*): the case's rule,
     STOP_SETTINGS, the samples of the decimated trace, the window after the perturbation,
-    and from the CEA (where it ran) whether a decay may end the run (not when an eigenvalue
-    is unstable) and the frequencies of the unstable eigenvalues (the largest growth
-    first)."""
+    the end of the record [s] (end; default the case's duration_s), and from the CEA (where
+    it ran) whether a decay may end the run (not when an eigenvalue is unstable) and the
+    frequencies of the unstable eigenvalues (the largest growth first)."""
     stop = np.zeros(layout.N_STOP)
     stop[layout.STOP_RULE] = 1.0 if td.stop == "settled" else 0.0
     stop[layout.STOP_EVERY] = td.decimation
@@ -512,6 +519,7 @@ def _stop_rule(td, perturbation_end: float, cea: CEAResult | None) -> np.ndarray
         stop[column] = value
     stop[layout.STOP_EARLY_START] = perturbation_end + EARLY_WINDOW_S[0]
     stop[layout.STOP_EARLY_END] = perturbation_end + EARLY_WINDOW_S[1]
+    stop[layout.STOP_END] = td.duration_s if end is None else end
     unstable = [e.freq_hz for e in (cea.unstable if cea is not None else ()) if e.freq_hz > 0]
     unstable = unstable[:layout.MAX_STOP_FREQUENCIES]
     stop[layout.STOP_DECAY_ALLOWED] = 0.0 if cea is not None and cea.unstable else 1.0

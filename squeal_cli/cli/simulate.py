@@ -17,7 +17,9 @@ from squeal_cli.errors import CaseError
 from squeal_cli.plan import find_point, load_plan
 from squeal_cli.sweep.store import write_trace
 
-EARLY_ENDS = {"limit cycle": "the limit cycle has settled", "decay": "the vibration has decayed"}
+EARLY_ENDS = {"limit cycle": "the limit cycle has settled", "decay": "the vibration has decayed",
+              "no growth": "the vibration has settled, not above its level after the "
+                           "perturbation"}
 
 EXAMPLE = """Example:
 

@@ -19,14 +19,24 @@ The rules are checked whenever a window closes (the run ends at that sample):
   level after the perturbation; over the steady span (the longest of ``STOP_SPAN_MIN``
   seconds, ``STOP_SPAN_FRACTION`` of the time elapsed and ``STOP_SPAN_PERIODS`` periods),
   which the windows kept must cover, the levels of its older and its recent half agree
-  within the ratio ``STOP_TOLERANCE`` for both components, the larger component's windows
-  stay within ``STOP_SPREAD`` of each other, and no CEA frequency other than the limit
-  cycle's (and its second and third harmonics) grows by more than
-  ``STOP_SECONDARY_GROWTH`` from the older half to the recent one: another unstable mode
-  still growing under the limit cycle would change it later;
+  within the ratio ``STOP_TOLERANCE`` for both components, and their drift (the change
+  from the older half to the recent one, at that rate from the recent half's centre to
+  the end of the record, ``STOP_END``) stays within ``STOP_DRIFT_DB``; the larger
+  component's windows stay within ``STOP_SPREAD`` of each other; and no CEA frequency
+  other than the limit cycle's (and its second and third harmonics) grows by more than
+  ``STOP_SECONDARY_GROWTH`` from the older half to the recent one, nor, growing on at its
+  rate to the end of the record, would raise a component's level by more than
+  ``STOP_SECONDARY_DB``: another unstable mode still growing under the limit cycle would
+  change it later;
 * **decay** (only where ``STOP_DECAY_ALLOWED``): for both components the level of the last
   ``STOP_DECAY_WINDOWS`` windows is below ``STOP_DECAYED`` times the level after the
-  perturbation and not above the tolerance times that of the windows before them.
+  perturbation and not above the tolerance times that of the windows before them;
+* **no growth** (only where ``STOP_DECAY_ALLOWED``): for both components the levels over
+  the three thirds of the steady span agree within the tolerance, the latest is not above
+  the level after the perturbation, and would not be at the end of the record were it to
+  go on rising at the steepest rate between the thirds: the vibration has settled on a
+  floor (e.g. the small forced response to transient FASTSIM's lattice ripple) instead
+  of decaying further, and the run's verdict (stable) cannot change.
 
 Divergence (NaN, runaway, loss of contact) is the integrators' own check.
 """
@@ -39,8 +49,9 @@ import numpy as np
 from numba import njit
 
 from squeal_cli.kernels.layout import (MAX_STOP_FREQUENCIES, STOP_BLOCK, STOP_DECAY_ALLOWED,
-                                      STOP_DECAY_WINDOWS, STOP_DECAYED, STOP_EARLY_END,
-                                      STOP_EARLY_START, STOP_FREQUENCIES, STOP_GROWN,
+                                      STOP_DECAY_WINDOWS, STOP_DECAYED, STOP_DRIFT_DB,
+                                      STOP_EARLY_END, STOP_EARLY_START, STOP_END,
+                                      STOP_FREQUENCIES, STOP_GROWN, STOP_SECONDARY_DB,
                                       STOP_N_FREQUENCIES, STOP_SECONDARY_GROWTH,
                                       STOP_SPAN_FRACTION, STOP_SPAN_MIN, STOP_SPAN_PERIODS,
                                       STOP_SPREAD, STOP_TOLERANCE, STOP_WINDOW,
@@ -49,6 +60,7 @@ from squeal_cli.kernels.layout import (MAX_STOP_FREQUENCIES, STOP_BLOCK, STOP_DE
 RUNNING = 0
 SETTLED = 1
 DECAYED = 2
+NO_GROWTH = 3
 
 RING = 512                  # windows kept per component
 BLOCK_RING = 256            # blocks kept
@@ -202,40 +214,76 @@ def _span(c, t, stop, state, windows):
 
 
 @njit(cache=True)
-def _steady(c, main, t, stop, state, windows):
-    """Component c's older and recent halves of its steady span up to t agree within the
-    tolerance (and, for the main component, its windows within the spread)."""
-    count = min(int(state[COMPONENT * c + _WINDOWS]), RING)
-    if count == 0:
-        return False
-    span = _span(c, t, stop, state, windows)
+def _ahead(t, span, stop):
+    """The time [s] from the centre of the recent half of a steady span (up to t) to the
+    end of the record."""
+    return max(stop[STOP_END] - t, 0.0) + 0.25 * span
+
+
+@njit(cache=True)
+def _halves(c, t, span, state, windows):
+    """Component c's levels [m/s] over the older and the recent half of the span [s] up to
+    t and the lowest and highest level of the windows in it: (older, recent, low, high),
+    or (-1, -1, 0, 0) where the windows kept do not cover the span."""
     sums = np.zeros(4)                      # integral, length of the older, recent half
     low = math.inf
     high = 0.0
-    for back in range(count):
+    for back in range(min(int(state[COMPONENT * c + _WINDOWS]), RING)):
         w = _window(c, state, windows, back)
         if w[_END] < t - span:              # an older window: the span is covered
             if sums[1] == 0.0 or sums[3] == 0.0:
-                return False
-            older = math.sqrt(sums[0] / sums[1])
-            recent = math.sqrt(sums[2] / sums[3])
-            if max(older, recent) > stop[STOP_TOLERANCE] * min(older, recent):
-                return False
-            return c != main or high <= stop[STOP_SPREAD] * low
+                break
+            return math.sqrt(sums[0] / sums[1]), math.sqrt(sums[2] / sums[3]), low, high
         half = 0 if w[_END] < t - 0.5 * span else 2
         sums[half] += w[_INTEGRAL_OF]
         sums[half + 1] += w[_LENGTH_OF]
         level = math.sqrt(w[_INTEGRAL_OF] / w[_LENGTH_OF])
         low = min(low, level)
         high = max(high, level)
-    return False                            # the windows kept do not reach back so far
+    return -1.0, -1.0, 0.0, 0.0
 
 
 @njit(cache=True)
-def _quiet(c, t, span, f_main, stop, state, blocks):
+def _steady(c, main, t, stop, state, windows):
+    """Component c's older and recent halves of its steady span up to t agree within the
+    tolerance, their drift extrapolated to the end of the record stays within
+    STOP_DRIFT_DB (and, for the main component, its windows within the spread)."""
+    if state[COMPONENT * c + _WINDOWS] == 0.0:
+        return False
+    span = _span(c, t, stop, state, windows)
+    older, recent, low, high = _halves(c, t, span, state, windows)
+    if older < 0.0:
+        return False
+    if max(older, recent) > stop[STOP_TOLERANCE] * min(older, recent):
+        return False
+    drift = abs(20.0 * math.log10(recent / older))      # [dB] over half the span
+    if drift * _ahead(t, span, stop) / (0.5 * span) > stop[STOP_DRIFT_DB]:
+        return False
+    return c != main or high <= stop[STOP_SPREAD] * low
+
+
+@njit(cache=True)
+def _recent_mean_square(c, t, span, state, windows):
+    """Component c's mean square [m^2/s^2] over the recent half of the span up to t."""
+    integral = 0.0
+    length = 0.0
+    for back in range(min(int(state[COMPONENT * c + _WINDOWS]), RING)):
+        w = _window(c, state, windows, back)
+        if w[_END] < t - 0.5 * span:
+            break
+        integral += w[_INTEGRAL_OF]
+        length += w[_LENGTH_OF]
+    return integral / length if length > 0.0 else math.inf
+
+
+@njit(cache=True)
+def _quiet(c, t, span, f_main, stop, state, blocks, windows):
     """No frequency of STOP_FREQUENCIES but the limit cycle's (f_main [Hz] and its second
     and third harmonics) grows in component c by more than STOP_SECONDARY_GROWTH from the
-    older half of the span up to t to the recent one."""
+    older half of the span up to t to the recent one, nor, growing on at that rate (an
+    exponential) to the end of the record, would add more than STOP_SECONDARY_DB to the
+    component's level (its mean square over the recent half)."""
+    total = _recent_mean_square(c, t, span, state, windows)
     count = min(int(state[_BLOCKS]), BLOCK_RING)
     resolution = 1.0 / stop[STOP_BLOCK]
     for f in range(int(stop[STOP_N_FREQUENCIES])):
@@ -259,8 +307,15 @@ def _quiet(c, t, span, f_main, stop, state, blocks):
                 n_recent += 1
         if n_older < 2 or n_recent < 2:
             return False
-        if recent / n_recent > stop[STOP_SECONDARY_GROWTH] ** 2 * (older / n_older):
+        recent /= n_recent                  # mean squared amplitudes
+        older /= n_older
+        if recent > stop[STOP_SECONDARY_GROWTH] ** 2 * older:
             return False
+        if recent > older:
+            rate = math.log(recent / older) / (0.5 * span)      # of the mean square [1/s]
+            added = 0.5 * recent * (math.exp(min(rate * _ahead(t, span, stop), 50.0)) - 1.0)
+            if 10.0 * math.log10(1.0 + added / total) > stop[STOP_SECONDARY_DB]:
+                return False
     return True
 
 
@@ -285,8 +340,48 @@ def _decayed(c, stop, state, windows):
 
 
 @njit(cache=True)
+def _thirds(c, t, span, state, windows):
+    """Component c's levels [m/s] over the oldest, middle and latest third of the span [s]
+    up to t, or (-1, -1, -1) where the windows kept do not cover the span."""
+    sums = np.zeros(6)                      # integral, length of each third, latest first
+    for back in range(min(int(state[COMPONENT * c + _WINDOWS]), RING)):
+        w = _window(c, state, windows, back)
+        if w[_END] < t - span:              # an older window: the span is covered
+            if sums[1] == 0.0 or sums[3] == 0.0 or sums[5] == 0.0:
+                break
+            return (math.sqrt(sums[4] / sums[5]), math.sqrt(sums[2] / sums[3]),
+                    math.sqrt(sums[0] / sums[1]))
+        third = min(int((t - w[_END]) * 3.0 / span), 2)
+        sums[2 * third] += w[_INTEGRAL_OF]
+        sums[2 * third + 1] += w[_LENGTH_OF]
+    return -1.0, -1.0, -1.0
+
+
+@njit(cache=True)
+def _floor(c, t, stop, state, windows):
+    """Component c is flat (its levels over the three thirds of its steady span up to t
+    within the tolerance of each other: a decay that has not ended and a rise that has
+    begun can make two halves agree, not three thirds), not above its level after the
+    perturbation over the latest third, and would not be at the end of the record either
+    were it to go on rising at the steepest rate between the thirds."""
+    if state[COMPONENT * c + _WINDOWS] == 0.0:
+        return False
+    span = _span(c, t, stop, state, windows)
+    oldest, middle, latest = _thirds(c, t, span, state, windows)
+    if oldest < 0.0:
+        return False
+    early = math.sqrt(state[COMPONENT * c + _EARLY] / state[_EARLY_SAMPLES])
+    low = min(oldest, middle, latest)
+    if latest > early or max(oldest, middle, latest) > stop[STOP_TOLERANCE] * low:
+        return False
+    step = max(middle / oldest, latest / middle, 1.0)     # the steepest rise over a third
+    rise = 20.0 * math.log10(step) * (max(stop[STOP_END] - t, 0.0) + span / 6.0) * 3.0 / span
+    return rise <= 20.0 * math.log10(early / latest)
+
+
+@njit(cache=True)
 def _verdict(t, stop, state, windows, blocks):
-    """SETTLED, DECAYED or RUNNING at time t (module docstring)."""
+    """SETTLED, DECAYED, NO_GROWTH or RUNNING at time t (module docstring)."""
     level = 0.0                             # of the larger component, main
     main = 0
     for c in range(2):
@@ -299,10 +394,13 @@ def _verdict(t, stop, state, windows, blocks):
         w = _window(main, state, windows, 0)
         f_main = w[_PERIODS_OF] / w[_LENGTH_OF]
         span = _span(main, t, stop, state, windows)
-        if (_quiet(0, t, span, f_main, stop, state, blocks)
-                and _quiet(1, t, span, f_main, stop, state, blocks)):
+        if (_quiet(0, t, span, f_main, stop, state, blocks, windows)
+                and _quiet(1, t, span, f_main, stop, state, blocks, windows)):
             return SETTLED
-    if (stop[STOP_DECAY_ALLOWED] > 0.5 and _decayed(0, stop, state, windows)
-            and _decayed(1, stop, state, windows)):
+    if stop[STOP_DECAY_ALLOWED] < 0.5:
+        return RUNNING
+    if _decayed(0, stop, state, windows) and _decayed(1, stop, state, windows):
         return DECAYED
+    if _floor(0, t, stop, state, windows) and _floor(1, t, stop, state, windows):
+        return NO_GROWTH
     return RUNNING

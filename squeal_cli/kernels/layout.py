@@ -35,8 +35,11 @@ growth ratio that counts as squeal, the fraction of the level after the perturba
 that counts as decayed, the windows of the decay test, whether a decay may end the run
 (1: the CEA, where it ran, found no unstable eigenvalue), the block length [s] of the
 amplitudes at the CEA's other unstable frequencies and the growth (a ratio) they may
-show over the steady span, their number and the frequencies [Hz] (up to
-MAX_STOP_FREQUENCIES).
+show over the steady span, the end of the record [s], the change [dB] of a level that
+the drift of the steady span's halves, extrapolated to the end of the record, may make,
+the change [dB] of a component's level that the growth of another unstable frequency,
+extrapolated to the end of the record, may make, the number of those frequencies and
+the frequencies [Hz] (up to MAX_STOP_FREQUENCIES).
 
 ``absorber`` (n_a, N_ABSORBER), one row per tuned absorber on the wheel
 (``dynamics.absorber``): spring k [N/m], dashpot c [N s/m], 1/sqrt(m) [1/sqrt(kg)] and
@@ -156,8 +159,11 @@ STOP_DECAY_WINDOWS = 13
 STOP_DECAY_ALLOWED = 14
 STOP_BLOCK = 15
 STOP_SECONDARY_GROWTH = 16
-STOP_N_FREQUENCIES = 17
-STOP_FREQUENCIES = 18
+STOP_END = 17
+STOP_DRIFT_DB = 18
+STOP_SECONDARY_DB = 19
+STOP_N_FREQUENCIES = 20
+STOP_FREQUENCIES = 21
 MAX_STOP_FREQUENCIES = 6
 N_STOP = STOP_FREQUENCIES + MAX_STOP_FREQUENCIES
 

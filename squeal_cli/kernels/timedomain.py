@@ -34,7 +34,8 @@ mid-step (one mu for the patch), or the local law per element.
 
 With the early stop (``stop``), every ``STOP_EVERY`` steps the integrators hand the axial
 and radial wheel velocity at contact point I to ``kernels.earlystop.watch``, which may end
-the run (STOPPED_SETTLED, STOPPED_DECAYED) at that step, a trace row.
+the run (STOPPED_SETTLED, STOPPED_DECAYED, STOPPED_NO_GROWTH) at that step, a trace
+row.
 
 Tuned absorbers (``dynamics.absorber``; optional arguments, omitted without absorbers,
 which compiles them out): each is one more mass-normalised coordinate s, its own
@@ -58,7 +59,7 @@ import numpy as np
 from numba import njit
 
 from squeal_cli.kernels import exact as kx
-from squeal_cli.kernels.earlystop import DECAYED, SETTLED, new_watch, watch
+from squeal_cli.kernels.earlystop import DECAYED, NO_GROWTH, SETTLED, new_watch, watch
 from squeal_cli.kernels.fastsim import (fastsim_forces, fastsim_transient_midpoint,
                                        patch_friction)
 from squeal_cli.kernels.friction import FALLING_LOCAL
@@ -90,6 +91,7 @@ STOPPED_SETTLED = 4            # ended early by the stop rule (kernels.earlystop
 STOPPED_DECAYED = 5
 EXACT_PATCH_OUTGREW = 6        # exact-transient: the patch outgrew its grid
 EXACT_FAILED = 7               # exact-transient: the solver did not converge
+STOPPED_NO_GROWTH = 8          # ended early: settled not above its level after the perturbation
 
 
 @njit(cache=True, error_model="numpy")
@@ -309,10 +311,10 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
     more: the columns the caller allocated); runaway: |velocity| [m/s] of the wheel at
     contact I at which the run is declared diverged; stop: the early-stop rule
     (``kernels.earlystop``), which watches the wheel velocity at contact I every
-    ``STOP_EVERY`` steps and may end the run (status STOPPED_SETTLED or STOPPED_DECAYED)
-    at a trace row; absorber_shape, absorber: the tuned absorbers (``kernels.layout``;
-    omitted: none), whose coordinates are the last of omega, zeta; exact: the exact-transient
-    contact (``kernels.layout``; omitted without it).
+    ``STOP_EVERY`` steps and may end the run (status STOPPED_SETTLED, STOPPED_DECAYED or
+    STOPPED_NO_GROWTH) at a trace row; absorber_shape, absorber: the tuned absorbers
+    (``kernels.layout``; omitted: none), whose coordinates are the last of omega, zeta;
+    exact: the exact-transient contact (``kernels.layout``; omitted without it).
 
     Transient FASTSIM and exact transient (see the module notes): the memory is advanced
     once per step, at the second stage, from the relative motion there (mid-step) and
@@ -487,6 +489,8 @@ def _watch_step(t, Cw_out, qd, stop, state, windows, blocks):
         return STOPPED_SETTLED
     if verdict == DECAYED:
         return STOPPED_DECAYED
+    if verdict == NO_GROWTH:
+        return STOPPED_NO_GROWTH
     return STABLE_RUN
 
 

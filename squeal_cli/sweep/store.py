@@ -289,7 +289,7 @@ class ResultsTable:
                      dB, ..., sound_power_db, sound_power_dba, sound_reason,
                      spl_db.<microphone>, spl_dba.<microphone>, velocity_db.<sensor>,
                      acceleration_db.<sensor>, stop_rule (what ended the run: end, limit
-                     cycle, decay, divergence) and stop_time_s (when)
+                     cycle, decay, no growth, divergence) and stop_time_s (when)
             /bands   point_id, source, name, nominal_hz, level_db, reference (docs/sound.md)
             (and in each of the three, the dimension scale ``row``)
             /traces/<point_id>/  the decimated traces of the points the case keeps

@@ -52,10 +52,11 @@ def _level(windows):
 
 def stop_index(t, axial, radial, p):
     """(rule, index of the last sample of the run) for the sampled wheel velocity at
-    contact point I; rule "settled", "decayed" or "end"; p: the ``stop`` entries as a
-    dict (tolerance, spread, window_s, window_periods, span_fraction, span_periods,
-    span_min_s, early_start_s, early_end_s, grown, decayed, decay_windows, decay_allowed,
-    block_s, secondary_growth, frequencies)."""
+    contact point I; rule "settled", "decayed", "no growth" or "end"; p: the ``stop``
+    entries as a dict (tolerance, spread, window_s, window_periods, span_fraction,
+    span_periods, span_min_s, early_start_s, early_end_s, grown, decayed, decay_windows,
+    decay_allowed, block_s, secondary_growth, end_s, drift_db, secondary_db,
+    frequencies)."""
     comps = (np.asarray(axial), np.asarray(radial))
     early = (t >= p["early_start_s"]) & (t < p["early_end_s"])
     closed = [_windows(t, v, p["window_s"], p["window_periods"]) for v in comps]
@@ -75,9 +76,14 @@ def stop_index(t, axial, radial, p):
             return max(p["span_min_s"], p["span_fraction"] * now,
                        p["span_periods"] * d[-1][2] / d[-1][3])
 
+        def ahead(span):
+            """From the centre of the span's recent half to the end of the record [s]."""
+            return max(p["end_s"] - now, 0.0) + span / 4
+
         def steady(d, is_main):
-            """The two halves of the steady span agree within the tolerance (and, for the
-            larger component, no window strays beyond the spread)."""
+            """The two halves of the steady span agree within the tolerance, their drift
+            extrapolated to the end of the record within drift_db (and, for the larger
+            component, no window strays beyond the spread)."""
             if not d:
                 return False
             span = span_of(d)
@@ -90,14 +96,20 @@ def stop_index(t, axial, radial, p):
             a, b = _level(older), _level(recent)
             if max(a, b) > p["tolerance"] * min(a, b):
                 return False
+            if abs(20 * np.log10(b / a)) * ahead(span) / (span / 2) > p["drift_db"]:
+                return False
             if is_main:
                 each = [_level([w]) for w in older + recent]
                 return max(each) <= p["spread"] * min(each)
             return True
 
         def quiet(c, span):
-            """No other unstable CEA frequency grows over the steady span."""
+            """No other unstable CEA frequency grows over the steady span, nor would,
+            growing on exponentially to the end of the record, add more than secondary_db to
+            the component's level over the span's recent half."""
             f_main = done[main][-1][3] / done[main][-1][2]
+            late = [w for w in done[c] if w[0] >= now - span / 2]
+            total = sum(w[1] for w in late) / sum(w[2] for w in late) if late else np.inf
             mine = [(end, amps) for (end, amps), at in zip(*blocks[c]) if at <= i]
             for k, f in enumerate(freqs):
                 if min(abs(f - m * f_main) for m in (1, 2, 3)) <= 1.0 / p["block_s"]:
@@ -106,9 +118,15 @@ def stop_index(t, axial, radial, p):
                 recent = [a[k] for end, a in mine if end >= now - span / 2]
                 if len(older) < 2 or len(recent) < 2:
                     return False
-                if np.sqrt(np.mean(np.square(recent))) > p["secondary_growth"] * np.sqrt(
-                        np.mean(np.square(older))):
+                grown_by = np.mean(np.square(recent)) / np.mean(np.square(older))
+                if np.sqrt(grown_by) > p["secondary_growth"]:
                     return False
+                if grown_by > 1:
+                    rate = np.log(grown_by) / (span / 2)
+                    grown_on = np.exp(min(rate * ahead(span), 50.0)) - 1.0
+                    added = 0.5 * np.mean(np.square(recent)) * grown_on
+                    if 10 * np.log10(1 + added / total) > p["secondary_db"]:
+                        return False
             return True
 
         if (levels[main] > p["grown"] * early_level[main]
@@ -123,6 +141,33 @@ def stop_index(t, axial, radial, p):
             recent, older = _level(d[-n:]), _level(d[-2 * n:-n])
             return recent < p["decayed"] * early_c and recent <= p["tolerance"] * older
 
-        if p["decay_allowed"] and all(decayed(d, e) for d, e in zip(done, early_level)):
+        if not p["decay_allowed"]:
+            continue
+        if all(decayed(d, e) for d, e in zip(done, early_level)):
             return "decayed", i
+
+        def floor(d, early_c):
+            """The three thirds of the steady span within the tolerance of each other, the
+            latest not above early_c, nor at the end of the record at the steepest rise
+            between them."""
+            if not d:
+                return False
+            span = span_of(d)
+            if d[0][0] >= now - span:
+                return False
+            inside = [w for w in d if w[0] >= now - span]
+            parts = [[w for w in inside if min(int((now - w[0]) * 3 / span), 2) == k]
+                     for k in (2, 1, 0)]
+            if not all(parts):
+                return False
+            oldest, middle, latest = (_level(part) for part in parts)
+            if latest > early_c or max(oldest, middle, latest) > p["tolerance"] * min(
+                    oldest, middle, latest):
+                return False
+            step = max(middle / oldest, latest / middle, 1.0)
+            rise = 20 * np.log10(step) * (max(p["end_s"] - now, 0.0) + span / 6) * 3 / span
+            return rise <= 20 * np.log10(early_c / latest)
+
+        if all(floor(d, e) for d, e in zip(done, early_level)):
+            return "no growth", i
     return "end", len(t) - 1
