@@ -588,9 +588,18 @@ def _grid_sweeps(plans, directory: Path, jobs: int) -> tuple[dict, float]:
     return records, total
 
 
+def _verdict(record: dict) -> str:
+    """A point's verdict as the report states it: stable, diverged, failed, or squeal with
+    a settled limit cycle or still growing (``report.data``'s verdict column)."""
+    if record["status"] != "squeal":
+        return record["status"]
+    return "squeal: " + ("limit cycle" if record["reason"] == "limit cycle" else "growing")
+
+
 def compare_stop_rules(settled: dict, full: dict, pairs: list) -> dict:
     """The settled run against the full one, point by point (pairs: the (settled, full)
-    point ids of each point; ``stop: full`` gives other ids): verdicts that differ, and
+    point ids of each point; ``stop: full`` gives other ids): verdicts that differ (squeal
+    with a settled limit cycle and still growing count as two), and
     where the full run settled to a limit cycle the largest frequency [relative] and
     level [dB] differences and the points beyond the issue's tolerances (0.1 %, 0.2 dB;
     a settled run without a frequency counts as beyond); the stop rules and times of the
@@ -600,8 +609,8 @@ def compare_stop_rules(settled: dict, full: dict, pairs: list) -> dict:
     rules: dict[str, list] = {}
     for pid, full_id in pairs:
         s, f = settled[pid], full[full_id]
-        if s["status"] != f["status"]:
-            differ.append((pid[:8], f["status"], s["status"], s["td"]["stop_rule"]))
+        if _verdict(s) != _verdict(f):
+            differ.append((pid[:8], _verdict(f), _verdict(s), s["td"]["stop_rule"]))
         rules.setdefault(s["td"]["stop_rule"], []).append(s["td"]["stop_time_s"])
         if f["td"]["reason"] != "limit cycle":
             continue

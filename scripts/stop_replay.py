@@ -5,8 +5,9 @@ stops it, so its answer is the full record cut there and analysed as ``analysis.
 analyses any record. This script records the 288 points of cases a, b and c once with
 ``stop: full`` (CEA and 0.5 s of transient FASTSIM each, about 100 s on 2 cores; one pickle
 per point), then replays the rule with the settings given, in a few seconds per variant,
-against the full answers: verdicts that differ, and where the full run settled to a limit
-cycle the largest frequency and level differences (the targets: the same verdicts, 0.1 %,
+against the full answers: verdicts that differ (stable, or squeal with a settled limit
+cycle or still growing, as the report states them), and where the full run settled to a
+limit cycle the largest frequency and level differences (the targets: the same verdicts, 0.1 %,
 0.2 dB), and the simulated time the rule leaves.
 
     python scripts/stop_replay.py record DIR [--cases abc] [KEY=VALUE ...]
@@ -122,6 +123,13 @@ def _cut(trace, last: int):
                           else v for k, v in fields.items()})
 
 
+def _verdict(figures) -> str:
+    """The verdict of a record's figures as the report states it."""
+    if figures.status != "squeal":
+        return figures.status
+    return "squeal: " + ("limit cycle" if figures.reason == "limit cycle" else "growing")
+
+
 def replay(directory: Path, settings: dict, label: str) -> None:
     """Replay the rule with ``settings`` on every recorded point and print the comparison."""
     from squeal_cli.analysis.limitcycle import analyse
@@ -140,8 +148,9 @@ def replay(directory: Path, settings: dict, label: str) -> None:
                                                       rec["perturbation_end"])
         simulated += trace.time[last]
         rules.setdefault(rule, []).append(trace.time[last])
-        if settled.status != full.status:
-            differ.append(f"{path.stem}: full {full.status}, settled {settled.status} ({rule})")
+        if _verdict(settled) != _verdict(full):
+            differ.append(f"{path.stem}: full {_verdict(full)}, settled {_verdict(settled)} "
+                          f"({rule} at {trace.time[last]:.3f} s)")
         if full.reason != "limit cycle":
             continue
         limit_cycles += 1

@@ -138,15 +138,16 @@ def _without(stop, column):
 
 
 def test_a_limit_cycle_whose_level_drifts_is_not_settled_until_the_drift_cannot_matter():
-    """A tone that reaches its level at 0.05 s and then rises by 1 dB/s: over a third of
-    the run its halves differ by less than the 0.1 dB tolerance until about 0.6 s, but
-    that drift, extrapolated to the end of the record (0.5 s), would change the level by
-    more than 0.1 dB until about 0.44 s; with the extrapolation switched off the same
-    signal settles by 0.15 s. The NumPy twin agrees in both cases."""
+    """A tone that reaches its level at 0.05 s and then rises by 1 dB/s: over half the
+    run its halves differ by less than the 0.1 dB tolerance until about 0.4 s (by more
+    after it), but before then that drift, extrapolated to the end of the record (0.5 s),
+    would change the level by more than 0.1 dB, so the run goes on to the end; with the
+    extrapolation switched off the same signal settles by 0.15 s. The NumPy twin agrees
+    in both cases."""
     t, axial, radial = _signal(lambda t: 1e-3 * np.exp(150 * np.minimum(t, 0.05))
                                * 10 ** (np.maximum(t - 0.05, 0.0) / 20))
     stop, _ = _settings([(800.0, 150.0)])
-    _assert_stops(t, axial, radial, stop, (0.4, 0.5))
+    _assert_stops(t, axial, radial, stop, (0.5, 0.5))
     _assert_stops(t, axial, radial, _without(stop, layout.STOP_DRIFT_DB), (0.08, 0.15))
 
 

@@ -30,9 +30,10 @@
 
 A record that the early stop ended (``analysis.time_domain.stop: settled``) is analysed in
 the same way: a settled limit cycle ends the run only once both components have been
-steady over its last third (which holds the last quarter these figures are taken from)
+steady over its last half (the half whose trend tells a limit cycle from growth here)
 with no drift or other growing mode that would change them by the end of the record, a
-decay once both have stayed below half their level after the perturbation.
+decay once both have stayed below half their level after the perturbation, no growth
+once both have settled on a floor not above that level.
 """
 
 from __future__ import annotations

@@ -65,16 +65,18 @@ EARLY_WINDOW_S = (0.005, 0.015)
 GROWN = 1.5
 # The early stop (analysis.time_domain.stop: settled; kernels.earlystop, docs/dynamics.md
 # "Early stop"): levels over whole periods in windows of at least 2 ms and 4 periods; a
-# limit cycle has settled when over the last third of the run (at least 40 ms and 50
+# limit cycle has settled when over the last half of the run (at least 40 ms and 50
 # periods) the levels of the span's two halves agree within 0.1 dB for both components
 # and their drift, extrapolated to the end of the record, stays within 0.1 dB, the larger
 # one's windows within 1 dB, and no other unstable CEA frequency grew by more than 2 dB
 # (10 ms blocks) nor, growing on at its rate to the end of the record, would add more
 # than 0.1 dB to a level; a decay when the last 10 windows of both components are below
-# half their level after the perturbation and not above (0.1 dB) the 10 before them.
+# half their level after the perturbation and not above (0.1 dB) the 10 before them; no
+# growth (CEA stable) when both are flat over the span's thirds, not above that level and
+# would not rise above it by the end of the record.
 STOP_SETTINGS = {layout.STOP_TOLERANCE: 10 ** (0.1 / 20), layout.STOP_SPREAD: 10 ** (1 / 20),
                  layout.STOP_WINDOW: 2e-3, layout.STOP_WINDOW_PERIODS: 4,
-                 layout.STOP_SPAN_FRACTION: 1 / 3, layout.STOP_SPAN_PERIODS: 50,
+                 layout.STOP_SPAN_FRACTION: 0.5, layout.STOP_SPAN_PERIODS: 50,
                  layout.STOP_SPAN_MIN: 0.04, layout.STOP_GROWN: GROWN,
                  layout.STOP_DECAYED: 0.5, layout.STOP_DECAY_WINDOWS: 10,
                  layout.STOP_BLOCK: 0.01, layout.STOP_SECONDARY_GROWTH: 10 ** (2 / 20),
