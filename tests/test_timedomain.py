@@ -145,6 +145,17 @@ def test_simulate_command_json_trace_and_plot(tmp_path):
     assert result.exit_code == 2 and "choose one with --point" in result.output
 
 
+def test_simulate_command_says_a_stable_points_frequency_is_no_squeal():
+    """A stable point (case b point 13 decays by 0.05 s) still has a dominant frequency in
+    its record; the summary says it is not a squeal frequency."""
+    result = CliRunner().invoke(main, ["simulate", str(CASES / "paper_case_b.yaml"),
+                                       "--point", "13"])
+    assert result.exit_code == 0, result.output
+    assert "STABLE" in result.output
+    line = next(x for x in result.output.splitlines() if x.strip().startswith("frequency"))
+    assert line.endswith("Hz (the record's dominant one: no squeal)")
+
+
 def test_full_rate_channels_hold_every_step_of_the_decimated_trace(tmp_path):
     sets = {"analysis.time_domain.duration_s": (0.02, "0.02")}
     p, model = point("paper_case_b.yaml", 100, sets)           # two contact points

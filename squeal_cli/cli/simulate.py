@@ -102,7 +102,8 @@ def simulate(case, sets, point_ref, output, plot_path, sound_plot_path, as_json)
                    f"{EARLY_ENDS[trace.stop_rule]} (analysis.time_domain.stop: settled; "
                    f"'full' integrates the whole record)")
     click.echo(f"{result.status.upper()}: {result.reason}")
-    click.echo(f"  frequency        {result.freq_hz:9.1f} Hz")
+    note = "" if result.status == "squeal" else " (the record's dominant one: no squeal)"
+    click.echo(f"  frequency        {result.freq_hz:9.1f} Hz{note}")
     click.echo(f"  growth rate      {result.growth_rate_per_s:9.2f} 1/s")
     click.echo(f"  axial  velocity  {result.axial_rms_m_s:9.4f} m/s rms, {result.axial_peak_m_s:.4f} peak, "
                f"{result.axial_db:.1f} dB re 1e-6 m/s, v/V0 {result.axial_over_V0:.4f}")
