@@ -588,14 +588,6 @@ def _grid_sweeps(plans, directory: Path, jobs: int) -> tuple[dict, float]:
     return records, total
 
 
-def _verdict(record: dict) -> str:
-    """A point's verdict as the report states it: stable, diverged, failed, or squeal with
-    a settled limit cycle or still growing (``report.data``'s verdict column)."""
-    if record["status"] != "squeal":
-        return record["status"]
-    return "squeal: " + ("limit cycle" if record["reason"] == "limit cycle" else "growing")
-
-
 def compare_stop_rules(settled: dict, full: dict, pairs: list) -> dict:
     """The settled run against the full one, point by point (pairs: the (settled, full)
     point ids of each point; ``stop: full`` gives other ids): verdicts that differ (squeal
@@ -605,12 +597,14 @@ def compare_stop_rules(settled: dict, full: dict, pairs: list) -> dict:
     a settled run without a frequency counts as beyond); the stop rules and times of the
     settled run; the median point wall times and the summed kernel and point wall times
     [s] of both runs."""
+    from squeal_cli.analysis.limitcycle import verdict
     differ, freq, level, over, lc = [], [], [], [], 0
     rules: dict[str, list] = {}
     for pid, full_id in pairs:
         s, f = settled[pid], full[full_id]
-        if _verdict(s) != _verdict(f):
-            differ.append((pid[:8], _verdict(f), _verdict(s), s["td"]["stop_rule"]))
+        if verdict(s["status"], s["reason"]) != verdict(f["status"], f["reason"]):
+            differ.append((pid[:8], verdict(f["status"], f["reason"]),
+                           verdict(s["status"], s["reason"]), s["td"]["stop_rule"]))
         rules.setdefault(s["td"]["stop_rule"], []).append(s["td"]["stop_time_s"])
         if f["td"]["reason"] != "limit cycle":
             continue

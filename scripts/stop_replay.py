@@ -123,16 +123,9 @@ def _cut(trace, last: int):
                           else v for k, v in fields.items()})
 
 
-def _verdict(figures) -> str:
-    """The verdict of a record's figures as the report states it."""
-    if figures.status != "squeal":
-        return figures.status
-    return "squeal: " + ("limit cycle" if figures.reason == "limit cycle" else "growing")
-
-
 def replay(directory: Path, settings: dict, label: str) -> None:
     """Replay the rule with ``settings`` on every recorded point and print the comparison."""
-    from squeal_cli.analysis.limitcycle import analyse
+    from squeal_cli.analysis.limitcycle import analyse, verdict
     files = sorted(directory.glob("*.pkl"))
     if not files:
         sys.exit(f"{directory}: no records; run `python scripts/stop_replay.py record {directory}`")
@@ -148,9 +141,9 @@ def replay(directory: Path, settings: dict, label: str) -> None:
                                                       rec["perturbation_end"])
         simulated += trace.time[last]
         rules.setdefault(rule, []).append(trace.time[last])
-        if _verdict(settled) != _verdict(full):
-            differ.append(f"{path.stem}: full {_verdict(full)}, settled {_verdict(settled)} "
-                          f"({rule} at {trace.time[last]:.3f} s)")
+        a, b = verdict(full.status, full.reason), verdict(settled.status, settled.reason)
+        if a != b:
+            differ.append(f"{path.stem}: full {a}, settled {b} ({rule} at {trace.time[last]:.3f} s)")
         if full.reason != "limit cycle":
             continue
         limit_cycles += 1

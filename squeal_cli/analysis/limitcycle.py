@@ -47,6 +47,9 @@ from scipy.fft import next_fast_len
 from squeal_cli.analysis.timedomain import EARLY_WINDOW_S, GROWN, REASONS, Trace
 
 REFERENCE_VELOCITY = 1e-6      # [m/s], dB reference (paper Figs. 9, 20)
+# a point's verdict as reports state it: its status, squeal split by its reason
+LIMIT_CYCLE = "squeal: limit cycle"
+GROWING = "squeal: growing"
 GREW = 10.0                    # a rise after the perturbation no stable point shows (20 dB)
 ZERO_PADDING = 8               # the FFT of the frequency estimate on 8 times the samples
 
@@ -70,6 +73,14 @@ class LimitCycle:
 
     def as_dict(self) -> dict:
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+def verdict(status: str, reason: str) -> str:
+    """A point's verdict from its status and reason: stable, diverged or failed as they
+    are, squeal as LIMIT_CYCLE (reason "limit cycle") or GROWING."""
+    if status != "squeal":
+        return status
+    return LIMIT_CYCLE if reason == "limit cycle" else GROWING
 
 
 def _db(value: float) -> float:

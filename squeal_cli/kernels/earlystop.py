@@ -221,26 +221,31 @@ def _ahead(t, span, stop):
 
 
 @njit(cache=True)
-def _halves(c, t, span, state, windows):
-    """Component c's levels [m/s] over the older and the recent half of the span [s] up to
-    t and the lowest and highest level of the windows in it: (older, recent, low, high),
-    or (-1, -1, 0, 0) where the windows kept do not cover the span."""
-    sums = np.zeros(4)                      # integral, length of the older, recent half
+def _parts(c, t, span, n, state, windows):
+    """Component c's levels [m/s] over the n equal parts of the span [s] up to t, oldest
+    first (a window in the part its end falls in), and the lowest and highest level of
+    the windows in the span: (levels (n,), low, high); levels[0] < 0 where the windows
+    kept do not cover the span."""
+    sums = np.zeros((n, 2))                 # integral, length of each part, oldest first
+    levels = np.full(n, -1.0)
     low = math.inf
     high = 0.0
     for back in range(min(int(state[COMPONENT * c + _WINDOWS]), RING)):
         w = _window(c, state, windows, back)
         if w[_END] < t - span:              # an older window: the span is covered
-            if sums[1] == 0.0 or sums[3] == 0.0:
-                break
-            return math.sqrt(sums[0] / sums[1]), math.sqrt(sums[2] / sums[3]), low, high
-        half = 0 if w[_END] < t - 0.5 * span else 2
-        sums[half] += w[_INTEGRAL_OF]
-        sums[half + 1] += w[_LENGTH_OF]
+            if np.all(sums[:, 1] > 0.0):
+                for k in range(n):
+                    levels[k] = math.sqrt(sums[k, 0] / sums[k, 1])
+            break
+        part = n - 1
+        while part > 0 and w[_END] < t - (n - part) / n * span:
+            part -= 1
+        sums[part, 0] += w[_INTEGRAL_OF]
+        sums[part, 1] += w[_LENGTH_OF]
         level = math.sqrt(w[_INTEGRAL_OF] / w[_LENGTH_OF])
         low = min(low, level)
         high = max(high, level)
-    return -1.0, -1.0, 0.0, 0.0
+    return levels, low, high
 
 
 @njit(cache=True)
@@ -251,7 +256,8 @@ def _steady(c, main, t, stop, state, windows):
     if state[COMPONENT * c + _WINDOWS] == 0.0:
         return False
     span = _span(c, t, stop, state, windows)
-    older, recent, low, high = _halves(c, t, span, state, windows)
+    halves, low, high = _parts(c, t, span, 2, state, windows)
+    older, recent = halves[0], halves[1]
     if older < 0.0:
         return False
     if max(older, recent) > stop[STOP_TOLERANCE] * min(older, recent):
@@ -263,27 +269,17 @@ def _steady(c, main, t, stop, state, windows):
 
 
 @njit(cache=True)
-def _recent_mean_square(c, t, span, state, windows):
-    """Component c's mean square [m^2/s^2] over the recent half of the span up to t."""
-    integral = 0.0
-    length = 0.0
-    for back in range(min(int(state[COMPONENT * c + _WINDOWS]), RING)):
-        w = _window(c, state, windows, back)
-        if w[_END] < t - 0.5 * span:
-            break
-        integral += w[_INTEGRAL_OF]
-        length += w[_LENGTH_OF]
-    return integral / length if length > 0.0 else math.inf
-
-
-@njit(cache=True)
 def _quiet(c, t, span, f_main, stop, state, blocks, windows):
     """No frequency of STOP_FREQUENCIES but the limit cycle's (f_main [Hz] and its second
     and third harmonics) grows in component c by more than STOP_SECONDARY_GROWTH from the
     older half of the span up to t to the recent one, nor, growing on at that rate (an
     exponential) to the end of the record, would add more than STOP_SECONDARY_DB to the
-    component's level (its mean square over the recent half)."""
-    total = _recent_mean_square(c, t, span, state, windows)
+    component's level (its mean square over the recent half; not quiet where c's windows
+    do not cover the span)."""
+    halves, low, high = _parts(c, t, span, 2, state, windows)
+    if halves[0] < 0.0:
+        return False
+    total = halves[1] ** 2                  # the component's mean square, recent half
     count = min(int(state[_BLOCKS]), BLOCK_RING)
     resolution = 1.0 / stop[STOP_BLOCK]
     for f in range(int(stop[STOP_N_FREQUENCIES])):
@@ -340,24 +336,6 @@ def _decayed(c, stop, state, windows):
 
 
 @njit(cache=True)
-def _thirds(c, t, span, state, windows):
-    """Component c's levels [m/s] over the oldest, middle and latest third of the span [s]
-    up to t, or (-1, -1, -1) where the windows kept do not cover the span."""
-    sums = np.zeros(6)                      # integral, length of each third, latest first
-    for back in range(min(int(state[COMPONENT * c + _WINDOWS]), RING)):
-        w = _window(c, state, windows, back)
-        if w[_END] < t - span:              # an older window: the span is covered
-            if sums[1] == 0.0 or sums[3] == 0.0 or sums[5] == 0.0:
-                break
-            return (math.sqrt(sums[4] / sums[5]), math.sqrt(sums[2] / sums[3]),
-                    math.sqrt(sums[0] / sums[1]))
-        third = min(int((t - w[_END]) * 3.0 / span), 2)
-        sums[2 * third] += w[_INTEGRAL_OF]
-        sums[2 * third + 1] += w[_LENGTH_OF]
-    return -1.0, -1.0, -1.0
-
-
-@njit(cache=True)
 def _floor(c, t, stop, state, windows):
     """Component c is flat (its levels over the three thirds of its steady span up to t
     within the tolerance of each other: a decay that has not ended and a rise that has
@@ -367,12 +345,12 @@ def _floor(c, t, stop, state, windows):
     if state[COMPONENT * c + _WINDOWS] == 0.0:
         return False
     span = _span(c, t, stop, state, windows)
-    oldest, middle, latest = _thirds(c, t, span, state, windows)
+    thirds, low, high = _parts(c, t, span, 3, state, windows)
+    oldest, middle, latest = thirds[0], thirds[1], thirds[2]
     if oldest < 0.0:
         return False
     early = math.sqrt(state[COMPONENT * c + _EARLY] / state[_EARLY_SAMPLES])
-    low = min(oldest, middle, latest)
-    if latest > early or max(oldest, middle, latest) > stop[STOP_TOLERANCE] * low:
+    if latest > early or thirds.max() > stop[STOP_TOLERANCE] * thirds.min():
         return False
     step = max(middle / oldest, latest / middle, 1.0)     # the steepest rise over a third
     rise = 20.0 * math.log10(step) * (max(stop[STOP_END] - t, 0.0) + span / 6.0) * 3.0 / span

@@ -16,9 +16,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from squeal_cli.analysis.limitcycle import GROWING, LIMIT_CYCLE
 from squeal_cli.errors import CaseError
 from squeal_cli.report import levels, loci, maps, montecarlo, points as point_figs, sound
-from squeal_cli.report.data import AGREEMENT, GROWING, LIMIT_CYCLE, Results, load_results
+from squeal_cli.report.data import AGREEMENT, Results, load_results
 from squeal_cli.report.page import Section, write_html, write_markdown
 from squeal_cli.storage import write_atomically, write_error
 
@@ -354,7 +355,7 @@ def _montecarlo_section(results: Results, out: Path, options: ReportOptions) -> 
 
 def points_table(results: Results) -> pd.DataFrame:
     """One row per point: the sweep axes, status (squeal split into limit cycle and still
-    growing: data.GROWING), CEA and time-domain figures."""
+    growing: limitcycle.GROWING), CEA and time-domain figures."""
     pts = results.points
     columns = {"index": "index", "point_id": "point id", **{a: a for a in results.axes},
                "contact_points": "contacts", "verdict": "status", "cea_freq_hz": "CEA f [Hz]",

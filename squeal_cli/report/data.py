@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from squeal_cli.analysis.limitcycle import GROWING, LIMIT_CYCLE
 from squeal_cli.sweep.store import read_tables
 from squeal_cli.units import split_unit
 
@@ -42,8 +43,6 @@ AGREEMENT = {
     "failed": "the point failed (see its reason)",
 }
 FREQ_TOLERANCE = 0.02          # relative: a limit cycle 'at' an eigenvalue
-LIMIT_CYCLE = "squeal: limit cycle"
-GROWING = "squeal: growing"
 
 
 @dataclass

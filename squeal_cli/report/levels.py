@@ -17,8 +17,8 @@ import pandas as pd
 from matplotlib.colors import Normalize
 from matplotlib.ticker import MaxNLocator
 
-from squeal_cli.analysis.limitcycle import REFERENCE_VELOCITY
-from squeal_cli.report.data import AGREEMENT, GROWING, LIMIT_CYCLE, Results, axis_label, axis_value
+from squeal_cli.analysis.limitcycle import GROWING, LIMIT_CYCLE, REFERENCE_VELOCITY
+from squeal_cli.report.data import AGREEMENT, Results, axis_label, axis_value
 from squeal_cli.report.style import FREQ_CMAP, save, style
 
 MAX_BARS = 40

@@ -21,7 +21,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from squeal_cli.report.data import GROWING, Results, axis_label
+from squeal_cli.analysis.limitcycle import GROWING
+from squeal_cli.report.data import Results, axis_label
 from squeal_cli.report.style import save, style
 
 CONFIDENCE = 0.95

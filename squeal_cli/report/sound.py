@@ -16,7 +16,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from squeal_cli.analysis.sound import microphone_spectrogram, sensor_spectrogram  # noqa: E402
-from squeal_cli.report.data import GROWING, axis_label  # noqa: E402
+from squeal_cli.analysis.limitcycle import GROWING  # noqa: E402
+from squeal_cli.report.data import axis_label  # noqa: E402
 from squeal_cli.report.style import save, style  # noqa: E402
 
 RANGE_DB = 60.0          # colour range of the spectrograms below their maximum

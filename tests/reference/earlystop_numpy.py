@@ -106,10 +106,17 @@ def stop_index(t, axial, radial, p):
         def quiet(c, span):
             """No other unstable CEA frequency grows over the steady span, nor would,
             growing on exponentially to the end of the record, add more than secondary_db to
-            the component's level over the span's recent half."""
+            the component's level over the span's recent half (not quiet where the
+            component's windows do not cover the span)."""
             f_main = done[main][-1][3] / done[main][-1][2]
-            late = [w for w in done[c] if w[0] >= now - span / 2]
-            total = sum(w[1] for w in late) / sum(w[2] for w in late) if late else np.inf
+            if not done[c] or done[c][0][0] >= now - span:
+                return False
+            inside = [w for w in done[c] if w[0] >= now - span]
+            early_half = [w for w in inside if w[0] < now - span / 2]
+            late = [w for w in inside if not w[0] < now - span / 2]
+            if not early_half or not late:
+                return False
+            total = sum(w[1] for w in late) / sum(w[2] for w in late)
             mine = [(end, amps) for (end, amps), at in zip(*blocks[c]) if at <= i]
             for k, f in enumerate(freqs):
                 if min(abs(f - m * f_main) for m in (1, 2, 3)) <= 1.0 / p["block_s"]:
@@ -156,8 +163,9 @@ def stop_index(t, axial, radial, p):
             if d[0][0] >= now - span:
                 return False
             inside = [w for w in d if w[0] >= now - span]
-            parts = [[w for w in inside if min(int((now - w[0]) * 3 / span), 2) == k]
-                     for k in (2, 1, 0)]
+            parts = [[w for w in inside if w[0] < now - 2 / 3 * span],
+                     [w for w in inside if now - 2 / 3 * span <= w[0] < now - 1 / 3 * span],
+                     [w for w in inside if not w[0] < now - 1 / 3 * span]]
             if not all(parts):
                 return False
             oldest, middle, latest = (_level(part) for part in parts)
