@@ -16,9 +16,10 @@ limit cycle the largest frequency and level differences (the targets: the same v
 ``record`` takes case-file overrides as ``squeal sweep --set`` does (e.g.
 ``wheel.loss_factor_scale=3``, ``friction.law=constant``: the variants of ``make paper``).
 
-NAME is an entry of ``analysis.timedomain.STOP_SETTINGS`` without its ``STOP_`` prefix,
-lower case (e.g. ``span_fraction=0.25 drift_db=0.2``); each NAME=VALUE list is one
-variant, separated by ``--`` for several (``span_fraction=0.5 -- span_fraction=0.25``).
+NAME is a column of the packed rule (``kernels.layout`` STOP_*, e.g. an entry of
+``analysis.timedomain.STOP_SETTINGS``) without its ``STOP_`` prefix, lower case (e.g.
+``span_fraction=0.25 drift_db=0.2``); each NAME=VALUE list is one variant, separated by
+``--`` for several (``span_fraction=0.5 -- span_fraction=0.25``).
 With none, the current settings.
 """
 
@@ -83,35 +84,31 @@ def record(directory: Path, cases: str, sets: dict) -> None:
 
 
 def _stop_of(rec: dict, settings: dict) -> np.ndarray:
-    """The packed rule of a recorded point with some STOP_SETTINGS replaced."""
+    """The packed rule of a recorded point with some STOP_SETTINGS columns replaced."""
     from types import SimpleNamespace
 
-    from squeal_cli.analysis import timedomain
+    from squeal_cli.analysis.timedomain import _stop_rule
     cea = SimpleNamespace(unstable=tuple(SimpleNamespace(freq_hz=f, growth_rate=g)
                                          for f, g in rec["unstable"]))
-    saved = dict(timedomain.STOP_SETTINGS)
-    try:
-        timedomain.STOP_SETTINGS.update(settings)
-        td = rec["td"]
-        settled = SimpleNamespace(stop="settled", decimation=td.decimation,
-                                  duration_s=td.duration_s)
-        return timedomain._stop_rule(settled, rec["perturbation_end"], cea)
-    finally:
-        timedomain.STOP_SETTINGS.clear()
-        timedomain.STOP_SETTINGS.update(saved)
+    td = rec["td"]
+    settled = SimpleNamespace(stop="settled", decimation=td.decimation, duration_s=td.duration_s)
+    stop = _stop_rule(settled, rec["perturbation_end"], cea)
+    for column, value in settings.items():
+        stop[column] = value
+    return stop
 
 
 def _stopped(rec: dict, stop: np.ndarray) -> tuple[int, str]:
     """(index of the last sample, rule) where the rule ends the recorded run."""
-    from squeal_cli.kernels.earlystop import DECAYED, SETTLED, new_watch, watch
-    rules = {SETTLED: "limit cycle", DECAYED: "decay"}
+    from squeal_cli.kernels.earlystop import DECAYED, NO_GROWTH, SETTLED, new_watch, watch
+    rules = {SETTLED: "limit cycle", DECAYED: "decay", NO_GROWTH: "no growth"}
     trace = rec["trace"]
     state, windows, blocks = new_watch()
     axial, radial = trace.axial, trace.radial
     for k in range(len(trace.time)):
         verdict = watch(trace.time[k], axial[k], radial[k], stop, state, windows, blocks)
         if verdict:
-            return k, rules.get(verdict, "no growth")
+            return k, rules[verdict]
     return len(trace.time) - 1, "end"
 
 
@@ -143,7 +140,8 @@ def replay(directory: Path, settings: dict, label: str) -> None:
         rules.setdefault(rule, []).append(trace.time[last])
         a, b = verdict(full.status, full.reason), verdict(settled.status, settled.reason)
         if a != b:
-            differ.append(f"{path.stem}: full {a}, settled {b} ({rule} at {trace.time[last]:.3f} s)")
+            differ.append(f"{path.stem}: full {a}, settled {b} "
+                          f"({rule} at {trace.time[last]:.3f} s)")
         if full.reason != "limit cycle":
             continue
         limit_cycles += 1

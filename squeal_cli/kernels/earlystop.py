@@ -214,10 +214,16 @@ def _span(c, t, stop, state, windows):
 
 
 @njit(cache=True)
-def _ahead(t, span, stop):
-    """The time [s] from the centre of the recent half of a steady span (up to t) to the
-    end of the record."""
-    return max(stop[STOP_END] - t, 0.0) + 0.25 * span
+def _ahead(t, span, n, stop):
+    """The time [s] from the centre of the latest of n equal parts of a steady span (up to
+    t) to the end of the record."""
+    return max(stop[STOP_END] - t, 0.0) + span / (2 * n)
+
+
+@njit(cache=True)
+def _early_level(c, state):
+    """Component c's level [m/s] after the perturbation."""
+    return math.sqrt(state[COMPONENT * c + _EARLY] / state[_EARLY_SAMPLES])
 
 
 @njit(cache=True)
@@ -263,7 +269,7 @@ def _steady(c, main, t, stop, state, windows):
     if max(older, recent) > stop[STOP_TOLERANCE] * min(older, recent):
         return False
     drift = abs(20.0 * math.log10(recent / older))      # [dB] over half the span
-    if drift * _ahead(t, span, stop) / (0.5 * span) > stop[STOP_DRIFT_DB]:
+    if drift * _ahead(t, span, 2, stop) / (0.5 * span) > stop[STOP_DRIFT_DB]:
         return False
     return c != main or high <= stop[STOP_SPREAD] * low
 
@@ -276,7 +282,7 @@ def _quiet(c, t, span, f_main, stop, state, blocks, windows):
     exponential) to the end of the record, would add more than STOP_SECONDARY_DB to the
     component's level (its mean square over the recent half; not quiet where c's windows
     do not cover the span)."""
-    halves, low, high = _parts(c, t, span, 2, state, windows)
+    halves, _, _ = _parts(c, t, span, 2, state, windows)
     if halves[0] < 0.0:
         return False
     total = halves[1] ** 2                  # the component's mean square, recent half
@@ -309,7 +315,7 @@ def _quiet(c, t, span, f_main, stop, state, blocks, windows):
             return False
         if recent > older:
             rate = math.log(recent / older) / (0.5 * span)      # of the mean square [1/s]
-            added = 0.5 * recent * (math.exp(min(rate * _ahead(t, span, stop), 50.0)) - 1.0)
+            added = 0.5 * recent * (math.exp(min(rate * _ahead(t, span, 2, stop), 50.0)) - 1.0)
             if 10.0 * math.log10(1.0 + added / total) > stop[STOP_SECONDARY_DB]:
                 return False
     return True
@@ -331,7 +337,7 @@ def _decayed(c, stop, state, windows):
         sums[half + 1] += w[_LENGTH_OF]
     recent = math.sqrt(sums[2] / sums[3])
     older = math.sqrt(sums[0] / sums[1])
-    early = math.sqrt(state[COMPONENT * c + _EARLY] / state[_EARLY_SAMPLES])
+    early = _early_level(c, state)
     return recent < stop[STOP_DECAYED] * early and recent <= stop[STOP_TOLERANCE] * older
 
 
@@ -345,15 +351,15 @@ def _floor(c, t, stop, state, windows):
     if state[COMPONENT * c + _WINDOWS] == 0.0:
         return False
     span = _span(c, t, stop, state, windows)
-    thirds, low, high = _parts(c, t, span, 3, state, windows)
+    thirds, _, _ = _parts(c, t, span, 3, state, windows)
     oldest, middle, latest = thirds[0], thirds[1], thirds[2]
     if oldest < 0.0:
         return False
-    early = math.sqrt(state[COMPONENT * c + _EARLY] / state[_EARLY_SAMPLES])
+    early = _early_level(c, state)
     if latest > early or thirds.max() > stop[STOP_TOLERANCE] * thirds.min():
         return False
     step = max(middle / oldest, latest / middle, 1.0)     # the steepest rise over a third
-    rise = 20.0 * math.log10(step) * (max(stop[STOP_END] - t, 0.0) + span / 6.0) * 3.0 / span
+    rise = 20.0 * math.log10(step) * _ahead(t, span, 3, stop) * 3.0 / span
     return rise <= 20.0 * math.log10(early / latest)
 
 
@@ -366,7 +372,7 @@ def _verdict(t, stop, state, windows, blocks):
         if state[COMPONENT * c + _WINDOWS] > 0.0 and _level(c, state, windows, 0) > level:
             level = _level(c, state, windows, 0)
             main = c
-    early = math.sqrt(state[COMPONENT * main + _EARLY] / state[_EARLY_SAMPLES])
+    early = _early_level(main, state)
     if (level > stop[STOP_GROWN] * early and _steady(0, main, t, stop, state, windows)
             and _steady(1, main, t, stop, state, windows)):
         w = _window(main, state, windows, 0)
