@@ -223,7 +223,7 @@ def bench_contact():
                                             V0, 20, 20))
     print(f"  fastsim            {t_kernel * t_numpy:8.0f}x")
     contact = TransientFastsim(grid, FrictionLaw("falling", 0.45), V0, PATCH.a)
-    twin = TransientFastsimNumpy(20, contact.traction.shape[1], contact.spacing)
+    twin = TransientFastsimNumpy(20, contact.slip.shape[1], contact.spacing)
     t_kernel = _rate(lambda k: _loop_transient(k, *ARGS, grid.yn, contact.spacing,
                                                contact.traction, contact.slip, contact.memory),
                      200_000)
@@ -523,44 +523,57 @@ def bench_td_exact(root, repeats=3, span=0.02):
                   + f"{iterations:>24}{setup:>8.1f}s")
 
 
-def transient_arithmetic():
+def transient_arithmetic(rounds=5):
     """Transient FASTSIM (25 x 25, the paper's tread in full sliding, as the integrators
     call it once per contact and step) against the core's arithmetic: elements per step,
     time per element, the achieved flop rate as a fraction of the core's peak, and the
     arithmetic limit of an element: the slower of its flops at the measured vector
-    multiply-add rate and its square roots and division at their vector-loop rate."""
+    multiply-add rate and its square roots and division at their vector-loop rate.
+
+    The core's rates and the kernel are measured back to back in each of ``rounds``
+    rounds and the ratio taken per round (this shared host's speed drifts by 1.5 times
+    within minutes, and a limit measured at one speed and a kernel at another made the
+    ratio wander between 2.2 and 3.2); the round with the median ratio is printed, with
+    the range over the rounds."""
     from llvmlite import binding
 
     from squeal_cli.kernels.fastsim import VECTOR_BLOCK
-    clock, fma, sqrt_ns, div_ns = core_arithmetic()
-    print(f"core ({binding.get_host_cpu_name()}, as LLVM names it): clock {clock / 1e9:.2f} GHz "
-          f"(from the latency of dependent additions, 3 cycles on AMD Zen 3 and 4), nominal "
-          f"peak {16 * clock / 1e9:.0f} Gflop/s (two 256-bit FMA pipes), measured vector multiply-add {fma / 1e9:.1f} Gflop/s; vector loop: "
-          f"sqrt {sqrt_ns:.2f} ns, division {div_ns:.2f} ns per element")
     grid = FastsimGrid(25, 25)
     contact = TransientFastsim(grid, FrictionLaw("falling", 0.45), V0, PATCH.a)
     args = (*ARGS, grid.yn, contact.spacing, contact.traction, contact.slip, contact.memory)
     _loop_transient(2000, *args)                              # a rolled-in patch
-    ranges = contact.memory[3:].reshape(-1, 2)
+    ranges = contact.memory[3:3 + 2 * grid.n_strips].reshape(-1, 2)
     counts = ranges[:, 1] - ranges[:, 0] + 1
     elements = int(np.sum(counts))
     lanes = int(np.sum(np.ceil(counts / VECTOR_BLOCK) * VECTOR_BLOCK))
-    rates = [_rate(lambda k: _loop_transient(k, *args), 40_000, repeats=3) for _ in range(3)]
-    step_us = 1e6 / statistics.median(rates)
-    element_ns = step_us * 1e3 / elements
+    measured = []
+    for _ in range(rounds):
+        clock, fma, sqrt_ns, div_ns = core_arithmetic(repeats=3)
+        step_us = 1e6 / _rate(lambda k: _loop_transient(k, *args), 40_000, repeats=3)
+        element_ns = step_us * 1e3 / elements
+        flops_ns = ELEMENT_FLOPS / fma * 1e9
+        roots_ns = ELEMENT_SQRTS * sqrt_ns + ELEMENT_DIVISIONS * div_ns   # one unit does both
+        limit_ns = max(flops_ns, roots_ns)
+        measured.append((element_ns / limit_ns, clock, fma, sqrt_ns, div_ns, step_us,
+                         element_ns, flops_ns, roots_ns, limit_ns))
+    measured.sort()
+    ratio, clock, fma, sqrt_ns, div_ns, step_us, element_ns, flops_ns, roots_ns, limit_ns = \
+        measured[len(measured) // 2]
     achieved = ELEMENT_FLOPS * elements / (step_us * 1e-6)
-    flops_ns = ELEMENT_FLOPS / fma * 1e9
-    roots_ns = ELEMENT_SQRTS * sqrt_ns + ELEMENT_DIVISIONS * div_ns     # one unit does both
-    limit_ns = max(flops_ns, roots_ns)
     bound = "square roots and division" if roots_ns > flops_ns else "multiply-adds"
+    print(f"core ({binding.get_host_cpu_name()}, as LLVM names it; the round of median ratio "
+          f"of {rounds}): clock {clock / 1e9:.2f} GHz "
+          f"(from the latency of dependent additions, 3 cycles on AMD Zen 3 and 4), nominal "
+          f"peak {16 * clock / 1e9:.0f} Gflop/s (two 256-bit FMA pipes), measured vector multiply-add {fma / 1e9:.1f} Gflop/s; vector loop: "
+          f"sqrt {sqrt_ns:.2f} ns, division {div_ns:.2f} ns per element")
     print(f"transient FASTSIM 25x25: {step_us:.2f} us per step, {elements} elements touching "
           f"the patch ({lanes} updated in whole blocks of {VECTOR_BLOCK}), "
           f"{element_ns:.2f} ns per touching element ({ELEMENT_FLOPS} flops, "
           f"{ELEMENT_SQRTS} sqrt, {ELEMENT_DIVISIONS} division each): "
           f"{achieved / 1e9:.2f} Gflop/s, {achieved / (16 * clock) * 100:.1f} % of the nominal "
           f"peak; arithmetic limit {limit_ns:.2f} ns per element ({bound}: flops "
-          f"{flops_ns:.2f}, sqrt and division {roots_ns:.2f} ns), achieved {element_ns / limit_ns:.2f} "
-          f"times that")
+          f"{flops_ns:.2f}, sqrt and division {roots_ns:.2f} ns), achieved {ratio:.2f} "
+          f"times that (rounds: {measured[0][0]:.2f}-{measured[-1][0]:.2f})")
 
 
 def _worker_start(run_id):

@@ -52,7 +52,7 @@ def test_fastsim_steady_kernel_matches_numpy(friction, bound, creepage):
 @pytest.mark.parametrize("bound", ["elliptic", "parabolic"])
 def test_fastsim_transient_kernel_matches_numpy(friction, bound):
     contact = TransientFastsim(FastsimGrid(10, 14, bound), friction, V0, TREAD.a)
-    twin = TransientFastsimNumpy(10, contact.traction.shape[1], contact.spacing,
+    twin = TransientFastsimNumpy(10, contact.slip.shape[1], contact.spacing,
                                  parabolic=bound == "parabolic")
     c = TREAD.coefficients
     for step in range(400):                  # the patch rolls through more than once
@@ -292,8 +292,8 @@ def test_transient_checks_and_snapshots():
     contact.restore(saved)
     b = contact.step(TREAD, 0.0, 0.02, 0.0, 5e-6)
     assert a == b
-    contact.memory = np.zeros(3)             # no room for the strips' ranges
-    with pytest.raises(ValueError, match="3 \\+ 2 n_strips"):
+    contact.memory = np.zeros(3 + 2 * 8)     # the strips' ranges, no room for the scratch
+    with pytest.raises(ValueError, match="3 \\+ 9 n_strips \\+ n_lattice"):
         contact.step(TREAD, 0.0, 0.02, 0.0, 5e-6)
 
 
@@ -334,7 +334,7 @@ def test_transient_kernel_equals_the_numpy_twin_through_growth_wrap_and_loss_of_
     grid = FastsimGrid(8, 10, bound)
     contact = TransientFastsim(grid, friction, V0, TREAD.a)
     mine = (contact.traction, contact.slip, contact.memory)
-    n = contact.traction.shape[1]
+    n = contact.slip.shape[1]
     twin = TransientFastsimNumpy(8, n, contact.spacing, parabolic=bound == "parabolic")
     np.testing.assert_allclose(twin.yn, grid.yn, rtol=1e-15)
     c = TREAD.coefficients
@@ -354,7 +354,8 @@ def test_transient_kernel_equals_the_numpy_twin_through_growth_wrap_and_loss_of_
         want = twin.step_midpoint(end, mid, *law, friction.mu0, friction.A, friction.B, V0, dt)
         assert got == pytest.approx(want, rel=1e-12, abs=1e-12 * max(map(abs, want)) + 1e-300)
         along = (int(contact.memory[1]) + np.arange(n)) % n      # lattice order from the head
-        for x, y in ((contact.traction[:, along], twin.p), (contact.slip[:, along], twin.speed),
+        for x, y in ((np.moveaxis(contact.traction, 0, -1)[:, along], twin.p),
+                     (contact.slip[:, along], twin.speed),
                      (contact.memory[[0, 2]], np.array([twin.shift, twin.previous_integral]))):
             np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-12 * np.abs(y).max())
         seen = max(seen, np.abs(twin.p).max())

@@ -63,7 +63,8 @@ def test_without_it_the_frame_keeps_the_abi_alignment():
 def test_transient_fastsim_kernels_realign_their_frames():
     """Fresh (uncached) compilations of the two functions of a transient-FASTSIM step."""
     ny, n = 4, 40
-    traction, slip, memory = np.zeros((ny, n, 2)), np.zeros((ny, n)), np.zeros(3 + 2 * ny)
+    traction, slip = np.zeros((2, ny, n)), np.zeros((ny, n))
+    memory = np.zeros(fastsim.transient_memory_size(ny, n))
     yn = (np.arange(ny) + 0.5) / ny * 2.0 - 1.0
     curve = np.array([0.3, 0.3, 0.0, 0.0, 0.0])
     midpoint = njit(error_model="numpy")(fastsim.fastsim_transient_midpoint.py_func)
@@ -73,8 +74,7 @@ def test_transient_fastsim_kernels_realign_their_frames():
     assert _realigned(ir, "fastsim_transient_midpoint")
     update = njit(error_model="numpy", fastmath={"reassoc", "nsz", "contract"})(
         fastsim._patch_update.py_func)
-    sums = np.zeros((ny, 4))
-    update(traction.reshape(-1), slip.reshape(-1), np.zeros(3 * ny), sums, 0, np.zeros(n),
-           3e-4, yn, 3e-3, 1.0, 1.0, 1.0, 1e-5, 1e5, 250.0, 1e6, False, 1.0, False, True)
+    update(traction[0].reshape(-1), traction[1].reshape(-1), slip.reshape(-1),
+           np.zeros(7 * ny + n), 0, 3e-4, yn, 3e-3, 1.0, 1.0, 1.0, 1e-5, 1e5, 250.0, 1e6, False, 1.0, False, True)
     ir = update.inspect_llvm(update.signatures[0])
     assert _realigned(ir, "_patch_update")

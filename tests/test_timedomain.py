@@ -353,7 +353,7 @@ def test_transient_kernel_matches_the_numpy_twin_through_loss_of_contact():
     c = ref.coefficients
     contact = TransientFastsim(FastsimGrid(12, 16), FrictionLaw("falling-local", 0.45, 0.4, 0.6),
                                V0, ref.a)
-    twin = TransientFastsimNumpy(12, contact.traction.shape[1], contact.spacing)
+    twin = TransientFastsimNumpy(12, contact.slip.shape[1], contact.spacing)
     lost = 0
     for step in range(600):
         if step < 300:                         # the patch shrinks to 0.37 a and regrows
@@ -375,7 +375,7 @@ def test_transient_kernel_matches_the_numpy_twin_through_loss_of_contact():
                                      contact.friction.curve, V0, contact.grid.yn, False,
                                      contact.spacing, 2e-5, contact.traction, contact.slip,
                                      contact.memory)
-            twin = TransientFastsimNumpy(12, contact.traction.shape[1], contact.spacing)
+            twin = TransientFastsimNumpy(12, contact.slip.shape[1], contact.spacing)
             twin.shift, twin.previous_integral = contact.memory[0], contact.memory[2]
             assert not contact.traction.any() and not contact.slip.any()
     assert lost > 20
@@ -398,7 +398,7 @@ def test_transient_midpoint_law_matches_the_numpy_twin_through_loss_of_contact()
     friction = FrictionLaw("falling-local", 0.45, 0.4, 0.6)
     split, held, same = (TransientFastsim(FastsimGrid(12, 16), friction, V0, ref.a)
                          for _ in range(3))
-    twin = TransientFastsimNumpy(12, split.traction.shape[1], split.spacing)
+    twin = TransientFastsimNumpy(12, split.slip.shape[1], split.spacing)
 
     def patch(step):                           # (a, b, F3, xi, eta) at a (half) step
         if step < 300:                         # the patch shrinks to 0.37 a and regrows

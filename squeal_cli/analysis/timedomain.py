@@ -42,6 +42,7 @@ from squeal_cli.contact.kalker import creep_coefficients
 from squeal_cli.contact.tangential import ContactPatch, FastsimGrid, TransientFastsim
 from squeal_cli.kernels import layout
 from squeal_cli.kernels import timedomain as kernel
+from squeal_cli.kernels.fastsim import transient_memory_size
 
 _LAWS = {"fastsim": kernel.STEADY_FASTSIM, "polach": kernel.POLACH,
          "fastsim-transient": kernel.TRANSIENT_FASTSIM, "exact-transient": kernel.EXACT_TRANSIENT}
@@ -348,10 +349,10 @@ def simulate(point: PointModel, case, duration: float | None = None,
     # elements) holds a patch up to about 1.9 times the steady one (7 times the load); a
     # larger one stops the run with the kernel's ValueError
     transients = [TransientFastsim(grid, fr, point.V0, s.at_load.a) for s in point.contacts]
-    n_lattice = max(t.traction.shape[1] for t in transients)
-    traction = np.zeros((nc, grid.n_strips, n_lattice, 2))
+    n_lattice = max(t.slip.shape[1] for t in transients)
+    traction = np.zeros((nc, 2, grid.n_strips, n_lattice))
     slip = np.zeros((nc, grid.n_strips, n_lattice))
-    memory = np.zeros((nc, transients[0].memory.size))    # as TransientFastsim.memory
+    memory = np.zeros((nc, transient_memory_size(grid.n_strips, n_lattice)))
     spec = np.zeros((nc, layout.N_SPEC))
     if code == kernel.TRANSIENT_FASTSIM:
         for i, (s, patch, contact_t) in enumerate(zip(point.contacts, patches, transients)):

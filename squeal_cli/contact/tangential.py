@@ -33,7 +33,8 @@ import numpy as np
 from squeal_cli.contact.friction import FrictionLaw
 from squeal_cli.contact.kalker import CreepCoefficients, creep_coefficients
 from squeal_cli.kernels.fastsim import (VECTOR_BLOCK, fastsim_forces,
-                                        fastsim_transient_forces, fastsim_transient_settle)
+                                        fastsim_transient_forces, fastsim_transient_settle,
+                                        transient_memory_size)
 from squeal_cli.kernels.polach import polach_forces
 
 CreepLaw = Literal["fastsim", "fastsim-transient", "polach"]
@@ -203,9 +204,9 @@ class TransientFastsim:
         # whole vector blocks fit in one piece of the ring (kernels.fastsim._rolled)
         n_lattice = (int(np.ceil(2.0 * self.capacity * self.reference_a / self.spacing))
                      + 2 + VECTOR_BLOCK)
-        self.traction = np.zeros((self.grid.n_strips, n_lattice, 2))
+        self.traction = np.zeros((2, self.grid.n_strips, n_lattice))
         self.slip = np.zeros((self.grid.n_strips, n_lattice))
-        self.memory = np.zeros(3 + 2 * self.grid.n_strips)
+        self.memory = np.zeros(transient_memory_size(self.grid.n_strips, n_lattice))
 
     def step(self, patch: ContactPatch, xi: float, eta: float, phi: float,
              dt: float) -> CreepForces:

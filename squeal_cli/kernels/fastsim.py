@@ -48,10 +48,12 @@ at mid-step and the bound from the patch at the step's end: second order in dt (
 time-domain kernels; with one patch for both it is ``fastsim_transient_forces``). Elements
 entering and leaving make the force ripple at V0 / spacing and above, by about 1e-3 of
 mu F3 in full sliding (falling as 1 / n_elements); linearise with the steady kernel.
-Memory: ``traction`` (ny, n_lattice, 2) [Pa], ``slip`` (ny, n_lattice) [m/s] and
-``memory`` (3 + 2 ny, zeros to start) = [lattice shift in [0, spacing) [m], index of the
-most upstream element, discrete integral of the bound shape of the previous step, then
-per strip the first and last lattice positions that touched it]. The lattice must be
+Memory: ``traction`` (2, ny, n_lattice) [Pa] (p_x and p_y apart), ``slip`` (ny, n_lattice)
+[m/s] and ``memory`` (``transient_memory_size(ny, n_lattice)``, zeros to start) = [lattice
+shift in [0, spacing) [m], index of the most upstream element, discrete integral of the
+bound shape of the previous step, then per strip the first and last lattice positions
+that touched it, then the step's scratch (strip ranges, sums, lattice positions; its
+values mean nothing between steps)]. The lattice must be
 longer than the patch (the wrapper checks). Strips scale with b.
 
 Forces are on the body whose creepages are given (the wheel, creepage = (wheel - rail
@@ -114,6 +116,12 @@ def _onto_bound(px, py, bound):
         f = bound / m
         return px * f, py * f, m - bound
     return px, py, 0.0
+
+
+def transient_memory_size(n_strips: int, n_lattice: int) -> int:
+    """Length of transient FASTSIM's ``memory`` (module notes): 3 + 2 n_strips of state and
+    7 n_strips + n_lattice of scratch, so that a step allocates nothing."""
+    return 3 + 9 * n_strips + n_lattice
 
 
 @njit(cache=True)
@@ -254,8 +262,8 @@ def _edge_element(traction, slip, j, here, x, x0, a, yn2, y, half, travel, gx, g
     inside = 1.0
     if x + travel > x0:
         inside = (x0 - x) / travel
-    px = traction[j, here, 0] - inside * gx
-    py = traction[j, here, 1] - inside * (gy0 + g3 * (x + 0.5 * travel * inside))
+    px = traction[0, j, here] - inside * gx
+    py = traction[1, j, here] - inside * (gy0 + g3 * (x + 0.5 * travel * inside))
     if local:                                  # the slip over the bound the traction sat
         bound = friction_mu(curve, slip[j, here]) * p_scale * shape        # at, then mu of it
         excess = math.sqrt(px * px + py * py) - bound
@@ -266,8 +274,8 @@ def _edge_element(traction, slip, j, here, x, x0, a, yn2, y, half, travel, gx, g
     else:
         px, py, excess = _onto_bound(px, py, mu_patch * p_scale * shape)
         slip[j, here] = L_eff * excess / dt if excess > 0.0 else 0.0
-    traction[j, here, 0] = px
-    traction[j, here, 1] = py
+    traction[0, j, here] = px
+    traction[1, j, here] = py
     sx += px * weight
     sy += py * weight
     sm += (x_eff * py - y * px) * weight
@@ -275,33 +283,40 @@ def _edge_element(traction, slip, j, here, x, x0, a, yn2, y, half, travel, gx, g
 
 
 @njit(cache=True, error_model="numpy", fastmath={"reassoc", "nsz", "contract"})
-def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, gy0, g3,
+def _patch_update(flat_x, flat_y, slip_flat, work, head, spacing, yn, b, gx0, gy0, g3,
                   travel, inv_travel, inv_a, bound_scale, parabolic, slip_scale, skip,
                   slip_rates):
-    """The traction update of every lattice element touching each strip (lattice positions
-    first..last of ``ranges``, x0 the strip's half length), with one mu for the patch
-    (bound_scale = mu p_scale): the update of ``_edge_element`` written without branches
-    (the clipped extent, the part of the step inside the patch, the sqrt and the division
-    taken for every element, the result selected where the element is in contact) and run
-    in place over the contiguous pieces of the ring buffer (one, as the caller pads the
-    ranges to whole VECTOR_BLOCKs and rolls the ring), so that it vectorises with no
-    scalar remainder (multiply-adds contracted to FMAs, round-off only); xs (n,): the
-    lattice positions x_top - i spacing [m] (loaded, not converted from the index: AVX2 has no vector int64-to-double conversion); x_eff / a,
-    (x0 - x) / travel and L_eff excess / dt as products with inv_a = 1 / a, inv_travel =
-    1 / travel and slip_scale = L_eff / dt (passed in, so that the compiler cannot turn them
-    back into divisions). ``sums`` (ny, 4) receives each strip's sums of p_x w, p_y w,
-    (x p_y - y p_x) w and shape w (w = 0 out of contact). Reassociating the sums (for the
-    vector loop) changes them by round-off only. ``skip``: update nothing (the local law, whose mu differs from
-    element to element; docs/dynamics.md says why it is called then). ``slip_rates``: False
-    leaves ``slip_flat`` as it is (its stores were 5-10 % of a step)."""
+    """The traction update of every lattice element touching each strip, with one mu for
+    the patch (bound_scale = mu p_scale), on the flat planes of p_x and p_y (``flat_x``,
+    ``flat_y``, strip j's slots at j n_lattice ...; two arrays, not one interleaved: the
+    vector loop then loads and stores them without shuffles) and of the slip rates.
+    ``work`` (the step's scratch, ``fastsim_transient_midpoint``): strip j's first and last
+    lattice positions and its half length x0 at work[3 j:3 j + 3]; the lattice positions
+    x_top - i spacing [m] at work[7 ny + i] (loaded, not converted from the index: AVX2 has
+    no vector int64-to-double conversion); strip j's sums of p_x w, p_y w,
+    (x p_y - y p_x) w and shape w (w = 0 out of contact) are written to
+    work[3 ny + 4 j:3 ny + 4 j + 4].
+
+    The update of ``_edge_element`` written without branches (the clipped extent, the
+    part of the step inside the patch, the sqrt and the division taken for every element,
+    the result selected where the element is in contact) and run in place over the
+    contiguous pieces of the ring buffer (one, as the caller pads the ranges to whole
+    VECTOR_BLOCKs and rolls the ring), so that it vectorises with no scalar remainder
+    (multiply-adds contracted to FMAs, round-off only); x_eff / a, (x0 - x) / travel and
+    L_eff excess / dt as products with inv_a = 1 / a, inv_travel = 1 / travel and
+    slip_scale = L_eff / dt (passed in, so that the compiler cannot turn them back into
+    divisions). Reassociating the sums (for the vector loop) changes them by round-off
+    only. ``skip``: update nothing (the local law, whose mu differs from element to
+    element; docs/dynamics.md says why it is called then). ``slip_rates``: False leaves
+    ``slip_flat`` as it is (its stores were 5-10 % of a step)."""
     align_stack()                              # its spills aligned (kernels.stack)
     ny = yn.shape[0]
     n = slip_flat.shape[0] // ny
     half = 0.5 * spacing
     for j in range(ny):
-        first = int(ranges[3 * j])
-        last = int(ranges[3 * j + 1])
-        x0 = ranges[3 * j + 2]
+        first = int(work[3 * j])
+        last = int(work[3 * j + 1])
+        x0 = work[3 * j + 2]
         yn2 = yn[j] * yn[j]
         y = b * yn[j]
         gx = gx0 - g3 * y
@@ -320,7 +335,7 @@ def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, 
             at = max(i0, 0)
             for k in range(piece):
                 q = base + k
-                x = xs[at + k]
+                x = work[7 * ny + at + k]
                 lo = max(x - half, -x0)
                 hi = min(x + half, x0)
                 x_eff = 0.5 * (lo + hi)            # where the element touches
@@ -331,8 +346,8 @@ def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, 
                 shape = r2 if parabolic else math.sqrt(max(r2, 0.0))   # finite everywhere;
                 weight = hi - lo if active else 0.0     # out of contact, weight 0 drops it
                 inside = min(1.0, (x0 - x) * inv_travel)   # the part of the step in contact
-                old_x = flat[2 * q]
-                old_y = flat[2 * q + 1]
+                old_x = flat_x[q]
+                old_y = flat_y[q]
                 px = old_x - inside * gx
                 py = old_y - inside * (gy0 + g3 * (x + 0.5 * travel * inside))
                 bound = bound_scale * shape
@@ -343,8 +358,8 @@ def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, 
                 f = bound / m
                 px = px * f if over else px
                 py = py * f if over else py
-                flat[2 * q] = px if active else old_x
-                flat[2 * q + 1] = py if active else old_y
+                flat_x[q] = px if active else old_x
+                flat_y[q] = py if active else old_y
                 if slip_rates:
                     slip_new = (m - bound) * slip_scale if over else 0.0
                     slip_flat[q] = slip_new if active else slip_flat[q]
@@ -355,10 +370,10 @@ def _patch_update(flat, slip_flat, ranges, sums, head, xs, spacing, yn, b, gx0, 
             count -= piece
             i0 += piece
             s0 = 0
-        sums[j, 0] = sx
-        sums[j, 1] = sy
-        sums[j, 2] = sm - y * sx
-        sums[j, 3] = si
+        work[3 * ny + 4 * j] = sx
+        work[3 * ny + 4 * j + 1] = sy
+        work[3 * ny + 4 * j + 2] = sm - y * sx
+        work[3 * ny + 4 * j + 3] = si
 
 
 # Doubles per vector register with AVX-512 (a multiple of AVX2's 4): transient FASTSIM
@@ -379,8 +394,8 @@ def _zero_slots(traction, slip, j, head, first, last):
         s = head + i
         if s >= n:
             s -= n
-        traction[j, s, 0] = 0.0
-        traction[j, s, 1] = 0.0
+        traction[0, j, s] = 0.0
+        traction[1, j, s] = 0.0
         slip[j, s] = 0.0
 
 
@@ -392,7 +407,7 @@ def _rolled(traction, slip, head, new_head):
     shift = new_head - head
     for j in range(slip.shape[0]):
         for c in range(2):
-            traction[j, :, c] = np.roll(traction[j, :, c], shift)
+            traction[c, j, :] = np.roll(traction[c, j, :], shift)
         slip[j, :] = np.roll(slip[j, :], shift)
     return new_head
 
@@ -414,8 +429,9 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     """
     align_stack()                              # its spills aligned (kernels.stack)
     ny, n = slip.shape
-    if memory.shape[0] < 3 + 2 * ny:
-        raise ValueError("transient FASTSIM: memory needs 3 + 2 n_strips entries")
+    if memory.shape[0] < 3 + 9 * ny + n:
+        raise ValueError("transient FASTSIM: memory needs 3 + 9 n_strips + n_lattice entries "
+                         "(transient_memory_size)")
     # move the lattice by V0 dt; a new, traction-free element enters upstream
     shift = memory[0] + V0 * dt
     head = int(memory[1])
@@ -425,8 +441,8 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
         head = (head - 1) % n
         moved += 1
         for j in range(ny):
-            traction[j, head, 0] = 0.0
-            traction[j, head, 1] = 0.0
+            traction[0, j, head] = 0.0
+            traction[1, j, head] = 0.0
             slip[j, head] = 0.0
     memory[0] = shift
     memory[1] = head
@@ -460,12 +476,12 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     travel = V0 * dt
     inv_a = 1.0 / a
     inv_spacing = 1.0 / spacing
-    work = np.empty(7 * ny + n)
-    ranges = work[:3 * ny]                     # first, last, x0 of each strip
-    sums = work[3 * ny:7 * ny].reshape(ny, 4)  # each strip's sums
-    xs = work[7 * ny:]                         # the lattice positions
+    # the step's scratch, in the memory (no allocation per step): first, last and x0 of
+    # each strip at work[3 j:3 j + 3], each strip's sums at work[3 ny + 4 j:...], the
+    # lattice positions at work[7 ny:]
+    work = memory[3 + 2 * ny:3 + 9 * ny + n]
     for i in range(n):
-        xs[i] = x_top - i * spacing
+        work[7 * ny + i] = x_top - i * spacing
     # the lattice positions i (x = x_top - i spacing) touching each strip (x - half < x0
     # and x + half > -x0), first and last, in floats: a loop without branches, which
     # vectorises (at a tie within round-off an element of zero overlap may count or not:
@@ -474,17 +490,17 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     for j in range(ny):
         x0 = a * math.sqrt(1.0 - yn[j] * yn[j])
         first = min(max(np.floor((x_top - half - x0) * inv_spacing) + 1.0, 0.0), top)
-        ranges[3 * j] = first
-        ranges[3 * j + 1] = min(max(np.ceil((x_top + half + x0) * inv_spacing) - 1.0,
+        work[3 * j] = first
+        work[3 * j + 1] = min(max(np.ceil((x_top + half + x0) * inv_spacing) - 1.0,
                                     first - 1.0), top - 1.0)
-        ranges[3 * j + 2] = x0
+        work[3 * j + 2] = x0
     # the slots that touched a strip in the previous step and no longer do are zeroed;
     # the ranges are extended to whole vector blocks
     lo_all = n                                 # the blocks' extent over all strips
     hi_all = -1
     for j in range(ny):
-        first = int(ranges[3 * j])
-        last = int(ranges[3 * j + 1])
+        first = int(work[3 * j])
+        last = int(work[3 * j + 1])
         # the previous step's range, in this step's positions (the slots moved on past
         # the lattice's end have been zeroed as the new upstream elements), is zeroed
         # upstream and downstream of [first, last]
@@ -503,8 +519,8 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
                 last = n - 1
             lo_all = min(lo_all, first)
             hi_all = max(hi_all, last)
-        ranges[3 * j] = first
-        ranges[3 * j + 1] = last
+        work[3 * j] = first
+        work[3 * j + 1] = last
     if lo_all <= hi_all and head + lo_all < n <= head + hi_all:
         # the blocks wrap past the ring's end: roll it so that they lie in one piece, with
         # the head as far from slot 0 as that allows (it moves towards 0 as the wheel rolls)
@@ -515,25 +531,25 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     M3 = 0.0
     integral = 0.0
     # one mu for the patch: all elements at once; local: element by element below
-    _patch_update(traction.reshape(2 * ny * n), slip.reshape(ny * n), ranges, sums, head,
-                  xs, spacing, yn, b, gx0, gy0, g3, travel, 1.0 / travel, inv_a,
+    _patch_update(traction[0].reshape(ny * n), traction[1].reshape(ny * n),
+                  slip.reshape(ny * n), work, head, spacing, yn, b, gx0, gy0, g3, travel, 1.0 / travel, inv_a,
                   mu_patch * p_scale, parabolic, L_eff / dt, local, slip_rates)
     if not local:
         for j in range(ny):
-            F1 += sums[j, 0]
-            F2 += sums[j, 1]
-            M3 += sums[j, 2]
-            integral += sums[j, 3]
+            F1 += work[3 * ny + 4 * j + 0]
+            F2 += work[3 * ny + 4 * j + 1]
+            M3 += work[3 * ny + 4 * j + 2]
+            integral += work[3 * ny + 4 * j + 3]
     else:                                      # mu of each element from its slip
         for j in range(ny):
             y = b * yn[j]
             yn2 = yn[j] * yn[j]
             gx = gx0 - g3 * y
-            x0 = ranges[3 * j + 2]
+            x0 = work[3 * j + 2]
             sx = 0.0
             sy = 0.0
             sm = 0.0
-            for i in range(int(ranges[3 * j]), int(ranges[3 * j + 1]) + 1):
+            for i in range(int(work[3 * j]), int(work[3 * j + 1]) + 1):
                 here = head + i
                 if here >= n:
                     here -= n

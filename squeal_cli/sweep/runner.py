@@ -411,7 +411,7 @@ def warmup() -> float:
     spec = np.array([[1e-3, 0.0]])                      # lattice spacing, elliptic bound
     args = (np.ones(n) * 3e3, np.full(n, 0.01), np.zeros((3 * nc, n)), np.zeros((3 * nc, n)),
             np.zeros((3 * nc, n)), contact, law_row, friction, packed, spec,
-            np.zeros((nc, 4, 4, 2)), np.zeros((nc, 4, 4)), np.zeros((nc, transient.memory.size)))
+            np.zeros((nc, 2, 4, 4)), np.zeros((nc, 4, 4)), np.zeros((nc, transient.memory.size)))
     kernel.contact_forces(np.zeros(n), np.zeros(n), *args[2:3], *args[5:9], np.zeros((4, 4, 3)),
                           np.zeros(3 * nc), np.zeros((nc, layout.N_AUX)))   # simulate's f0
     traces = np.zeros((3, layout.trace_width(nc)))

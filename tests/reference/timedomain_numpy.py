@@ -73,9 +73,10 @@ def rk4_transient(omega, zeta, Crel, contact, coeffs, friction, spec, traction, 
     patches = []
     for i in range(nc):
         head = int(memory[i, 1])
-        twin = TransientFastsimNumpy(traction.shape[1], traction.shape[2], spec[i, 0],
+        twin = TransientFastsimNumpy(slip.shape[1], slip.shape[2], spec[i, 0],
                                       spec[i, 1] > 0.5)
-        twin.p = np.roll(traction[i], -head, axis=1).copy()     # index 0: most upstream
+        # the kernel's (2, ny, n) planes as the twin's (ny, n, 2); index 0: most upstream
+        twin.p = np.roll(np.moveaxis(traction[i], 0, -1), -head, axis=1).copy()
         twin.speed = np.roll(slip[i], -head, axis=1).copy()
         twin.shift, twin.previous_integral = memory[i, 0], memory[i, 2]
         patches.append(twin)
