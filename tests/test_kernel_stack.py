@@ -74,7 +74,7 @@ def test_transient_fastsim_kernels_realign_their_frames():
     assert _realigned(ir, "fastsim_transient_midpoint")
     update = njit(error_model="numpy", fastmath={"reassoc", "nsz", "contract"})(
         fastsim._patch_update.py_func)
-    update(traction[0].reshape(-1), traction[1].reshape(-1), slip.reshape(-1),
-           np.zeros(7 * ny + n), 0, 3e-4, yn, 3e-3, 1.0, 1.0, 1.0, 1e-5, 1e5, 250.0, 1e6, False, 1.0, False, True)
+    update(traction[0], traction[1], slip, np.zeros(7 * ny + n), 0, 3e-4, yn, 3e-3, 1.0, 1.0,
+           1.0, 1e-5, 1e5, 250.0, 1e6, False, 1.0, False, True)
     ir = update.inspect_llvm(update.signatures[0])
     assert _realigned(ir, "_patch_update")

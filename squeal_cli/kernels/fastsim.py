@@ -283,12 +283,12 @@ def _edge_element(traction, slip, j, here, x, x0, a, yn2, y, half, travel, gx, g
 
 
 @njit(cache=True, error_model="numpy", fastmath={"reassoc", "nsz", "contract"})
-def _patch_update(flat_x, flat_y, slip_flat, work, head, spacing, yn, b, gx0, gy0, g3,
+def _patch_update(traction_x, traction_y, slip, work, head, spacing, yn, b, gx0, gy0, g3,
                   travel, inv_travel, inv_a, bound_scale, parabolic, slip_scale, skip,
                   slip_rates):
     """The traction update of every lattice element touching each strip, with one mu for
-    the patch (bound_scale = mu p_scale), on the flat planes of p_x and p_y (``flat_x``,
-    ``flat_y``, strip j's slots at j n_lattice ...; two arrays, not one interleaved: the
+    the patch (bound_scale = mu p_scale), on the planes of p_x and p_y (``traction_x``,
+    ``traction_y``, (n_strips, n_lattice) each; two arrays, not one interleaved: the
     vector loop then loads and stores them without shuffles) and of the slip rates.
     ``work`` (the step's scratch, ``fastsim_transient_midpoint``): strip j's first and last
     lattice positions and its half length x0 at work[3 j:3 j + 3]; the lattice positions
@@ -308,10 +308,10 @@ def _patch_update(flat_x, flat_y, slip_flat, work, head, spacing, yn, b, gx0, gy
     divisions). Reassociating the sums (for the vector loop) changes them by round-off
     only. ``skip``: update nothing (the local law, whose mu differs from element to
     element; docs/dynamics.md says why it is called then). ``slip_rates``: False leaves
-    ``slip_flat`` as it is (its stores were 5-10 % of a step)."""
+    ``slip`` as it is (its stores were 5-10 % of a step)."""
     align_stack()                              # its spills aligned (kernels.stack)
     ny = yn.shape[0]
-    n = slip_flat.shape[0] // ny
+    n = slip.shape[1]
     half = 0.5 * spacing
     for j in range(ny):
         first = int(work[3 * j])
@@ -331,7 +331,7 @@ def _patch_update(flat_x, flat_y, slip_flat, work, head, spacing, yn, b, gx0, gy
         i0 = first
         while count > 0:                       # up to the wrap, then from slot 0
             piece = min(count, n - s0)
-            base = max(j * n + s0, 0)              # >= 0: no negative-index wrap-around
+            base = max(s0, 0)                      # >= 0: no negative-index wrap-around
             at = max(i0, 0)
             for k in range(piece):
                 q = base + k
@@ -346,8 +346,8 @@ def _patch_update(flat_x, flat_y, slip_flat, work, head, spacing, yn, b, gx0, gy
                 shape = r2 if parabolic else math.sqrt(max(r2, 0.0))   # finite everywhere;
                 weight = hi - lo if active else 0.0     # out of contact, weight 0 drops it
                 inside = min(1.0, (x0 - x) * inv_travel)   # the part of the step in contact
-                old_x = flat_x[q]
-                old_y = flat_y[q]
+                old_x = traction_x[j, q]
+                old_y = traction_y[j, q]
                 px = old_x - inside * gx
                 py = old_y - inside * (gy0 + g3 * (x + 0.5 * travel * inside))
                 bound = bound_scale * shape
@@ -358,11 +358,11 @@ def _patch_update(flat_x, flat_y, slip_flat, work, head, spacing, yn, b, gx0, gy
                 f = bound / m
                 px = px * f if over else px
                 py = py * f if over else py
-                flat_x[q] = px if active else old_x
-                flat_y[q] = py if active else old_y
+                traction_x[j, q] = px if active else old_x
+                traction_y[j, q] = py if active else old_y
                 if slip_rates:
                     slip_new = (m - bound) * slip_scale if over else 0.0
-                    slip_flat[q] = slip_new if active else slip_flat[q]
+                    slip[j, q] = slip_new if active else slip[j, q]
                 sx += px * weight
                 sy += py * weight
                 sm += x_eff * py * weight          # minus y sx, after the loop
@@ -403,12 +403,15 @@ def _zero_slots(traction, slip, j, head, first, last):
 def _rolled(traction, slip, head, new_head):
     """Roll the lattice's slots of the ring buffer (in place) so that its head moves from
     ``head`` to ``new_head``: lattice position i stays at slot head + i (mod n). Returns
-    new_head."""
-    shift = new_head - head
-    for j in range(slip.shape[0]):
-        for c in range(2):
-            traction[c, j, :] = np.roll(traction[c, j, :], shift)
-        slip[j, :] = np.roll(slip[j, :], shift)
+    new_head. Each row goes through one buffer (np.roll would allocate one per row)."""
+    ny, n = slip.shape
+    shift = (new_head - head) % n
+    row = np.empty(n)
+    for j in range(ny):
+        for plane in (traction[0, j], traction[1, j], slip[j]):
+            row[:] = plane
+            plane[shift:] = row[:n - shift]
+            plane[:shift] = row[n - shift:]
     return new_head
 
 
@@ -531,9 +534,9 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     M3 = 0.0
     integral = 0.0
     # one mu for the patch: all elements at once; local: element by element below
-    _patch_update(traction[0].reshape(ny * n), traction[1].reshape(ny * n),
-                  slip.reshape(ny * n), work, head, spacing, yn, b, gx0, gy0, g3, travel, 1.0 / travel, inv_a,
-                  mu_patch * p_scale, parabolic, L_eff / dt, local, slip_rates)
+    _patch_update(traction[0], traction[1], slip, work, head, spacing, yn, b, gx0, gy0, g3,
+                  travel, 1.0 / travel, inv_a, mu_patch * p_scale, parabolic, L_eff / dt, local,
+                  slip_rates)
     if not local:
         for j in range(ny):
             F1 += work[3 * ny + 4 * j + 0]
