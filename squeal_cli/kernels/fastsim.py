@@ -118,7 +118,8 @@ def _onto_bound(px, py, bound):
     return px, py, 0.0
 
 
-def transient_memory_size(n_strips: int, n_lattice: int) -> int:
+@njit(cache=True)
+def transient_memory_size(n_strips, n_lattice):
     """Length of transient FASTSIM's ``memory`` (module notes): 3 + 2 n_strips of state and
     7 n_strips + n_lattice of scratch, so that a step allocates nothing."""
     return 3 + 9 * n_strips + n_lattice
@@ -432,7 +433,7 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     """
     align_stack()                              # its spills aligned (kernels.stack)
     ny, n = slip.shape
-    if memory.shape[0] < 3 + 9 * ny + n:
+    if memory.shape[0] < transient_memory_size(ny, n):
         raise ValueError("transient FASTSIM: memory needs 3 + 9 n_strips + n_lattice entries "
                          "(transient_memory_size)")
     # move the lattice by V0 dt; a new, traction-free element enters upstream
@@ -482,7 +483,7 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     # the step's scratch, in the memory (no allocation per step): first, last and x0 of
     # each strip at work[3 j:3 j + 3], each strip's sums at work[3 ny + 4 j:...], the
     # lattice positions at work[7 ny:]
-    work = memory[3 + 2 * ny:3 + 9 * ny + n]
+    work = memory[3 + 2 * ny:transient_memory_size(ny, n)]
     for i in range(n):
         work[7 * ny + i] = x_top - i * spacing
     # the lattice positions i (x = x_top - i spacing) touching each strip (x - half < x0
@@ -495,7 +496,7 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
         first = min(max(np.floor((x_top - half - x0) * inv_spacing) + 1.0, 0.0), top)
         work[3 * j] = first
         work[3 * j + 1] = min(max(np.ceil((x_top + half + x0) * inv_spacing) - 1.0,
-                                    first - 1.0), top - 1.0)
+                                  first - 1.0), top - 1.0)
         work[3 * j + 2] = x0
     # the slots that touched a strip in the previous step and no longer do are zeroed;
     # the ranges are extended to whole vector blocks
