@@ -9,6 +9,7 @@ from squeal_cli.acoustics.levels import (a_weighting_db, band_sums, mean_square_
                                          third_octave_bands)
 from squeal_cli.acoustics.microphone import mean_square_pressure, spl_db
 from squeal_cli.acoustics.radiation import (baffled_piston_radiation_efficiency,
+                                            sphere_radiation_efficiencies,
                                             sphere_radiation_efficiency,
                                             wheel_radiation_efficiency)
 from tests.reference.rayleigh_disc import baffled_disc_efficiency
@@ -54,6 +55,25 @@ def test_mean_square_spectrum_conserves_power_and_finds_the_tone():
     bands = band_sums(f, ms, lower, upper)
     assert bands[list(nominal).index(1600)] == pytest.approx(4.5, rel=1e-2)      # 3^2 / 2
     assert bands[list(nominal).index(400)] == pytest.approx(0.125, rel=1e-2)
+
+
+def test_sphere_efficiencies_match_scipys_spherical_bessel_functions():
+    """The upward Hankel recurrence against scipy.special's spherical_jn / spherical_yn
+    (independent algorithms), orders 0-20 over ka = 1e-3 ... 1e3, where neither
+    overflows."""
+    from scipy.special import spherical_jn, spherical_yn
+    x = np.logspace(-3, 3, 400)
+    table = sphere_radiation_efficiencies(20, x)
+    for order in range(21):
+        dh2 = (spherical_jn(order, x, derivative=True) ** 2
+               + spherical_yn(order, x, derivative=True) ** 2)
+        with np.errstate(over="ignore"):
+            reference = 1.0 / (x ** 2 * dh2)
+        finite = np.isfinite(dh2)
+        assert finite.sum() > 200
+        assert np.allclose(table[order][finite], reference[finite], rtol=1e-12, atol=0), order
+        assert np.all(table[order][~finite] == 0.0)
+        assert np.array_equal(sphere_radiation_efficiency(order, x), table[order])
 
 
 def test_sphere_efficiencies_are_the_closed_forms():
