@@ -52,6 +52,12 @@ def test_report_writes_valid_figures_all_linked_from_the_page(smoke_report):
             assert 500 <= width <= 4000 and 300 <= height <= 3000, (png.name, image.size)
             # not blank: a real figure has many distinct colours
             assert len(image.convert("RGB").getcolors(maxcolors=1 << 20) or []) > 50
+            # no title runs off the figure: its top band's outer columns are background
+            # (the sound figure's one-line title once did, by 30-40 dark pixels)
+            grey = np.asarray(image.convert("L"))
+            top = grey[:max(1, height // 12)]
+            edges = np.concatenate([top[:, :3].ravel(), top[:, -3:].ravel()])
+            assert (edges < 200).sum() == 0, (png.name, "title clipped at the edges")
     assert _linked(out / "index.html", r"<img src='([^']+)'") == names
     assert f"page: {out / 'index.html'}" in made.stdout
 

@@ -136,7 +136,7 @@ def _sound_figure(out_dir: Path, pid: str, title: str, loaded, point, model, tra
     return plot_point_sound(out_dir / f"point_{pid[:SHORT_ID]}_sound.png", trace, acoustics,
                             microphones_of(point.case), point.case.track.gauge_mm * 1e-3,
                             model.wheel.rolling_radius, point.case.output.ground == "rigid",
-                            sound, title.replace("\n", ": "))
+                            sound, title)
 
 
 def _speed(results: Results, row) -> float:

@@ -132,10 +132,10 @@ def level_map(results, path: Path, column: str) -> Path | None:
         grid[0, 0].set_ylabel(axis_label(y) if y else "")
         fig.colorbar(mesh, ax=grid, label="dB(A) re 2e-5 Pa")
         name = column.removeprefix("td_spl_dba.")
-        growing = "; *: still growing at the end of the run" \
+        growing = "\n*: still growing at the end of the run" \
             if squeal["verdict"].eq(GROWING).any() else ""
-        fig.suptitle(f"{results.name}: A-weighted SPL at the microphone '{name}' "
-                     f"(squealing points; open squares: stable{growing})")
+        fig.suptitle(f"{results.name}: A-weighted SPL at the microphone '{name}'\n"
+                     f"squealing points; open squares: stable{growing}")   # fits one panel
         return save(fig, path)
 
 
