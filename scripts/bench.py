@@ -145,6 +145,18 @@ def _div_throughput(x, repeats):
     return x
 
 
+def _reference_step_us(steps=20_000, repeats=5) -> float:
+    """The host's speed now, as the sweep's kernel feels it: the median time [us] of a
+    transient-FASTSIM step on 25 x 25 in sliding (``_loop_transient``, one core, about
+    0.15 s in all): the same work as the sweep's, so that it slows down with the host as
+    the sweep does."""
+    grid = FastsimGrid(25, 25)
+    contact = TransientFastsim(grid, FrictionLaw("falling", 0.45), V0, PATCH.a)
+    return 1e6 / _rate(lambda k: _loop_transient(k, *ARGS, grid.yn, contact.spacing,
+                                                 contact.traction, contact.slip,
+                                                 contact.memory), steps, repeats)
+
+
 def core_arithmetic(repeats=5):
     """The core's arithmetic, measured: (clock [Hz] from the add latency, vector
     multiply-add rate [flop/s], ns per vector-loop square root, ns per division)."""
@@ -651,7 +663,9 @@ def bench_sweep():
     early stop, and the worker start-up. The wheel modes and rail fits are computed (or
     read from the disk cache) first, so that no timed run pays for them. Each sweep also
     prints its per-point costs (``overhead_line``: the wall time minus the CEA and the
-    time-domain kernel, per point and worker)."""
+    time-domain kernel, per point and worker), and a one-core reference step before,
+    between and after the two grid runs (``_reference_step_us``) tells whether the host's
+    speed changed meanwhile."""
     import tempfile
 
     from joblib import Parallel, delayed
@@ -683,12 +697,19 @@ def bench_sweep():
         run_sweep(plans["a"], Path(tmp) / "warm.h5", 2, progress=False)
         print(f"untimed warm-up sweep (case a, so that neither timed run starts the workers): "
               f"{time.perf_counter() - start:.1f} s")
+        probes = [_reference_step_us()]
         print(f"paper grid, {n} points, 2 workers, stop: settled (the default)")
         settled, wall_settled = _grid_sweeps(plans, Path(tmp) / "settled", 2)
+        probes.append(_reference_step_us())
         print(f"paper grid, {n} points, 2 workers, stop: full")
         full, wall_full = _grid_sweeps(full_plans, Path(tmp) / "full", 2)
+        probes.append(_reference_step_us())
         print(f"paper grid: settled {wall_settled:.1f} s, full {wall_full:.1f} s, "
               f"{wall_full / wall_settled:.1f} times faster (targets <= 30 s, >= 4x)")
+        print("  the host's speed meanwhile, a transient-FASTSIM 25x25 step on one core before "
+              "the settled run, between the two and after the full one (compare absolute "
+              "times only between runs where it agrees): "
+              + ", ".join(f"{us:.2f}" for us in probes) + " us")
         pairs = [(ps.point_id, pf.point_id) for name in plans
                  for ps, pf in zip(plans[name].points, full_plans[name].points)]
         c = compare_stop_rules(settled, full, pairs)
