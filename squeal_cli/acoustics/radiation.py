@@ -55,10 +55,10 @@ def sphere_radiation_efficiencies(max_order: int, ka) -> np.ndarray:
     the spherical harmonics l = 0 ... ``max_order`` (Junger & Feit 1986), all at once.
 
     The spherical Hankel functions h_l = j_l + i y_l come from the upward recurrence
-    h_(l+1) = (2l + 1) / x h_l - h_(l-1) from h_0 = (sin x - i cos x) / x and h_1 (DLMF
-    10.51.1, 10.49.3-4), stable for h_l since y_l dominates where j_l's upward recurrence
-    is not (x < l); their derivatives from h_l' = h_(l-1) - (l + 1) / x h_l, h_0' = -h_1
-    (DLMF 10.51.2). It agrees with scipy.special's spherical_jn / spherical_yn to 1e-12
+    h_(l+1) = (2l + 1) / x h_l - h_(l-1) from h_0 = (sin x - i cos x) / x and h_1 (NIST
+    DLMF sections 10.49 and 10.51), stable for h_l since y_l dominates where j_l's upward
+    recurrence is not (x < l); their derivatives from h_l' = h_(l-1) - (l + 1) / x h_l,
+    h_0' = -h_1 (same sections). It agrees with scipy.special's spherical_jn / spherical_yn to 1e-12
     and costs one pass over the frequencies per order instead of two library calls per
     order (whose wrappers cost more than the functions: a point's sound analysis spent
     5-6 ms in them).
