@@ -145,16 +145,20 @@ def _div_throughput(x, repeats):
     return x
 
 
-def _reference_step_us(steps=20_000, repeats=5) -> float:
-    """The host's speed now, as the sweep's kernel feels it: the median time [us] of a
-    transient-FASTSIM step on 25 x 25 in sliding (``_loop_transient``, one core, about
-    0.15 s in all): the same work as the sweep's, so that it slows down with the host as
-    the sweep does."""
+def _transient_25():
+    """Transient FASTSIM 25 x 25 on the paper's tread in full sliding, rolled in, as the
+    integrators call it: (grid, contact, the arguments of ``_loop_transient`` after n)."""
     grid = FastsimGrid(25, 25)
     contact = TransientFastsim(grid, FrictionLaw("falling", 0.45), V0, PATCH.a)
-    return 1e6 / _rate(lambda k: _loop_transient(k, *ARGS, grid.yn, contact.spacing,
-                                                 contact.traction, contact.slip,
-                                                 contact.memory), steps, repeats)
+    args = (*ARGS, grid.yn, contact.spacing, contact.traction, contact.slip, contact.memory)
+    _loop_transient(2000, *args)                              # a rolled-in patch
+    return grid, contact, args
+
+
+def _transient_step_us(args, steps=20_000, repeats=5) -> float:
+    """The median time [us] of a step of ``_transient_25``'s patch (one core): also the
+    host's speed as the sweep's kernel feels it (about 0.15 s at the defaults)."""
+    return 1e6 / _rate(lambda k: _loop_transient(k, *args), steps, repeats)
 
 
 def core_arithmetic(repeats=5):
@@ -550,10 +554,7 @@ def transient_arithmetic(rounds=5):
     from llvmlite import binding
 
     from squeal_cli.kernels.fastsim import VECTOR_BLOCK
-    grid = FastsimGrid(25, 25)
-    contact = TransientFastsim(grid, FrictionLaw("falling", 0.45), V0, PATCH.a)
-    args = (*ARGS, grid.yn, contact.spacing, contact.traction, contact.slip, contact.memory)
-    _loop_transient(2000, *args)                              # a rolled-in patch
+    grid, contact, args = _transient_25()
     ranges = contact.memory[3:3 + 2 * grid.n_strips].reshape(-1, 2)
     counts = ranges[:, 1] - ranges[:, 0] + 1
     elements = int(np.sum(counts))
@@ -561,7 +562,7 @@ def transient_arithmetic(rounds=5):
     measured = []
     for _ in range(rounds):
         clock, fma, sqrt_ns, div_ns = core_arithmetic(repeats=3)
-        step_us = 1e6 / _rate(lambda k: _loop_transient(k, *args), 40_000, repeats=3)
+        step_us = _transient_step_us(args, 40_000, repeats=3)
         element_ns = step_us * 1e3 / elements
         flops_ns = ELEMENT_FLOPS / fma * 1e9
         roots_ns = ELEMENT_SQRTS * sqrt_ns + ELEMENT_DIVISIONS * div_ns   # one unit does both
@@ -664,7 +665,7 @@ def bench_sweep():
     read from the disk cache) first, so that no timed run pays for them. Each sweep also
     prints its per-point costs (``overhead_line``: the wall time minus the CEA and the
     time-domain kernel, per point and worker), and a one-core reference step before,
-    between and after the two grid runs (``_reference_step_us``) tells whether the host's
+    between and after the two grid runs (``_transient_step_us``) tells whether the host's
     speed changed meanwhile."""
     import tempfile
 
@@ -697,13 +698,14 @@ def bench_sweep():
         run_sweep(plans["a"], Path(tmp) / "warm.h5", 2, progress=False)
         print(f"untimed warm-up sweep (case a, so that neither timed run starts the workers): "
               f"{time.perf_counter() - start:.1f} s")
-        probes = [_reference_step_us()]
+        probe = _transient_25()[2]
+        probes = [_transient_step_us(probe)]
         print(f"paper grid, {n} points, 2 workers, stop: settled (the default)")
         settled, wall_settled = _grid_sweeps(plans, Path(tmp) / "settled", 2)
-        probes.append(_reference_step_us())
+        probes.append(_transient_step_us(probe))
         print(f"paper grid, {n} points, 2 workers, stop: full")
         full, wall_full = _grid_sweeps(full_plans, Path(tmp) / "full", 2)
-        probes.append(_reference_step_us())
+        probes.append(_transient_step_us(probe))
         print(f"paper grid: settled {wall_settled:.1f} s, full {wall_full:.1f} s, "
               f"{wall_full / wall_settled:.1f} times faster (targets <= 30 s, >= 4x)")
         print("  the host's speed meanwhile, a transient-FASTSIM 25x25 step on one core before "
