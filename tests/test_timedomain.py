@@ -45,9 +45,11 @@ def simulate_capturing(model, case, steps):
     return trace, captured["args"]
 
 
-def test_kernel_matches_the_numpy_twin():
+@pytest.mark.parametrize("case_file, index", [("paper_case_a.yaml", 16),     # one contact
+                                               ("paper_case_b.yaml", 100)])   # two
+def test_kernel_matches_the_numpy_twin(case_file, index):
     from tests.reference.timedomain_numpy import rk4_polach
-    p, model = point("paper_case_b.yaml", 100)
+    p, model = point(case_file, index)
     trace, args = simulate_capturing(model, p.case, 300)
     (omega, zeta, Crel, Cw, Cr, contact, law, friction, grid, spec, traction, slip, memory, dt,
      n_steps, decimation, perturb, per_step, runaway, traces, stop) = args
@@ -56,7 +58,7 @@ def test_kernel_matches_the_numpy_twin():
     wheel = (Cw @ qd.T).T[::decimation]
     np.testing.assert_allclose(trace.wheel_velocity_all.reshape(len(wheel), -1), wheel,
                                rtol=1e-9, atol=1e-15)
-    assert trace.contact_force.shape == (len(wheel), 2, 3)
+    assert trace.contact_force.shape == (len(wheel), len(model.contacts), 3)
     # at rest before the perturbation the forces are the steady ones
     np.testing.assert_allclose(trace.contact_force[0, :, 2], [c.normal_load for c in model.contacts],
                                rtol=1e-6)
@@ -78,13 +80,16 @@ def test_linear_growth_and_frequency_match_the_cea(case_file, index, scale, law)
     assert result.growth_rate_per_s == pytest.approx(cea.growth_rate, rel=0.05)
 
 
-def test_transient_kernel_matches_the_numpy_twin():
-    """RK4 with transient FASTSIM on the two-contact case b: the memory advanced once per
-    step from the mid-step creepage with the bound at the step's end, the creep forces
-    F_n, (F_n + F_n+1) / 2, F_n+1 over the stages, as the twin writes it out."""
+@pytest.mark.parametrize("case_file, index", [("paper_case_a.yaml", 16),
+                                               ("paper_case_b.yaml", 100)])
+def test_transient_kernel_matches_the_numpy_twin(case_file, index):
+    """RK4 with transient FASTSIM on one contact (case a) and two (case b): the memory
+    advanced once per step from the mid-step creepage with the bound at the step's end,
+    the creep forces F_n, (F_n + F_n+1) / 2, F_n+1 over the stages, as the twin writes it
+    out."""
     from tests.reference.timedomain_numpy import rk4_transient
     law = "fastsim-transient"
-    p, model = point("paper_case_b.yaml", 100, {"creep_force.law": (law, law)})
+    p, model = point(case_file, index, {"creep_force.law": (law, law)})
     trace, args = simulate_capturing(model, p.case, 400)
     (omega, zeta, Crel, Cw, Cr, contact, law_rows, friction, grid, spec, traction, slip, memory,
      dt, n_steps, decimation, perturb, per_step, runaway, traces, stop) = args
@@ -97,6 +102,14 @@ def test_transient_kernel_matches_the_numpy_twin():
     assert np.abs(dynamic).max() > 10.0                       # the perturbation moved them
     np.testing.assert_allclose(trace.contact_force[:, :, :2] - contact[:, 8:10], dynamic,
                                rtol=1e-7, atol=1e-6)
+
+
+def test_the_kernel_refuses_more_than_two_contact_points():
+    from squeal_cli.kernels.timedomain import _contact_rows
+    assert _contact_rows(np.ones((6, 4))).shape == (6, 4)
+    np.testing.assert_array_equal(_contact_rows(np.ones((3, 4)))[3:], 0.0)
+    with pytest.raises(ValueError, match="at most two contact points"):
+        _contact_rows(np.ones((9, 4)))
 
 
 def test_a_point_the_cea_calls_stable_decays():

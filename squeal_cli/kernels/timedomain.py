@@ -349,20 +349,70 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
     watching, every, state, windows, blocks = _watching(stop)
     out = 0
     no_contact = 0
+    fp = np.zeros(6)                       # f + perturbation, as six scalars below
+    rows = _contact_rows(Crel)
+    c0 = rows[0]
+    c1 = rows[1]
+    c2 = rows[2]
+    c3 = rows[3]
+    c4 = rows[4]
+    c5 = rows[5]
     for step in range(n_steps):
         t = step * dt
         for stage in range(4):
             if stage == 0:
                 ts = t
-                for m in range(n):
-                    X[0, m] = q[m]
-                    X[1, m] = qd[m]
+                h = 0.0
+                km = 0
             else:
                 h = 0.5 * dt if stage < 3 else dt
                 ts = t + h
+                km = stage - 1
+            s0 = 0.0
+            s1 = 0.0
+            s2 = 0.0
+            s3 = 0.0
+            s4 = 0.0
+            s5 = 0.0
+            e0 = 0.0
+            e1 = 0.0
+            e2 = 0.0
+            e3 = 0.0
+            e4 = 0.0
+            e5 = 0.0
+            if stage == 1 and any_transient:   # and the step's end from the first slopes
+                half_dt2 = 0.5 * dt * dt
                 for m in range(n):
-                    X[0, m] = q[m] + h * kq[stage - 1, m]
-                    X[1, m] = qd[m] + h * kv[stage - 1, m]
+                    x0 = q[m] + h * kq[0, m]
+                    x1 = qd[m] + h * kv[0, m]
+                    X[0, m] = x0
+                    X[1, m] = x1
+                    s0 += c0[m] * x1
+                    s1 += c1[m] * x1
+                    s2 += c2[m] * x0
+                    s3 += c3[m] * x1
+                    s4 += c4[m] * x1
+                    s5 += c5[m] * x0
+                    xe = q[m] + dt * qd[m] + half_dt2 * kv[0, m]
+                    ve = qd[m] + dt * kv[0, m]
+                    e0 += c0[m] * ve
+                    e1 += c1[m] * ve
+                    e2 += c2[m] * xe
+                    e3 += c3[m] * ve
+                    e4 += c4[m] * ve
+                    e5 += c5[m] * xe
+            else:
+                for m in range(n):
+                    x0 = q[m] + h * kq[km, m]
+                    x1 = qd[m] + h * kv[km, m]
+                    X[0, m] = x0
+                    X[1, m] = x1
+                    s0 += c0[m] * x1
+                    s1 += c1[m] * x1
+                    s2 += c2[m] * x0
+                    s3 += c3[m] * x1
+                    s4 += c4[m] * x1
+                    s5 += c5[m] * x0
             # contact forces at every stage, or once per step at its start, held over it;
             # transient FASTSIM: Hertz and creepages at every stage, its memory advanced once
             for i in range(nc):
@@ -370,13 +420,14 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
                 if stage > 0 and per_step and not transient:
                     continue
                 r = 3 * i
-                u3 = 0.0
-                v1 = 0.0
-                v2 = 0.0
-                for m in range(n):
-                    u3 += Crel[r + 2, m] * X[0, m]
-                    v1 += Crel[r, m] * X[1, m]
-                    v2 += Crel[r + 1, m] * X[1, m]
+                if i == 0:
+                    v1 = s0
+                    v2 = s1
+                    u3 = s2
+                else:
+                    v1 = s3
+                    v2 = s4
+                    u3 = s5
                 V0 = contact[i, COL_V0]
                 xi = contact[i, COL_XI0] + v1 / V0
                 eta = contact[i, COL_ETA0] + v2 / V0
@@ -395,15 +446,14 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
                                              grid, work)
                 elif transient:
                     if stage == 1:             # X: mid-step; the end from the first slopes
-                        u3e = 0.0
-                        v1e = 0.0
-                        v2e = 0.0
-                        half_dt2 = 0.5 * dt * dt
-                        for m in range(n):
-                            u3e += Crel[r + 2, m] * (q[m] + dt * qd[m] + half_dt2 * kv[0, m])
-                            ve = qd[m] + dt * kv[0, m]
-                            v1e += Crel[r, m] * ve
-                            v2e += Crel[r + 1, m] * ve
+                        if i == 0:
+                            v1e = e0
+                            v2e = e1
+                            u3e = e2
+                        else:
+                            v1e = e3
+                            v2e = e4
+                            u3e = e5
                         if codes[i] == TRANSIENT_FASTSIM:
                             tangential[1, i, 0], tangential[1, i, 1] = _transient_step(
                                 i, u3e, v1e, v2e, u3, v1, v2, contact, law, friction, grid,
@@ -431,19 +481,30 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
                 aux[i, AUX_F1] = F1
                 aux[i, AUX_F2] = F2
             # generalised forces Crel^T (f + perturbation), rows outer (same sums per mode)
-            for m in range(n):
-                g[m] = 0.0
             for r in range(3 * nc):
-                fr = f[r]
+                fp[r] = f[r]
                 if r == p_row and p_length > 0.0 and p_start <= ts <= p_start + p_length:
-                    fr += _perturbation_level(perturb, ts)
+                    fp[r] += _perturbation_level(perturb, ts)
+            f0 = fp[0]
+            f1 = fp[1]
+            f2 = fp[2]
+            f3 = fp[3]
+            f4 = fp[4]
+            f5 = fp[5]
+            if absorber is None:
                 for m in range(n):
-                    g[m] += Crel[r, m] * fr
-            if absorber is not None:
+                    kq[stage, m] = X[1, m]
+                    kv[stage, m] = (damping[m] * X[1, m] - stiffness[m] * X[0, m]
+                                    + c0[m] * f0 + c1[m] * f1 + c2[m] * f2 + c3[m] * f3
+                                    + c4[m] * f4 + c5[m] * f5)
+            else:
+                for m in range(n):
+                    g[m] = (c0[m] * f0 + c1[m] * f1 + c2[m] * f2 + c3[m] * f3 + c4[m] * f4
+                            + c5[m] * f5)
                 absorber_forces(X[0], X[1], absorber_shape, absorber, g)
-            for m in range(n):
-                kq[stage, m] = X[1, m]
-                kv[stage, m] = damping[m] * X[1, m] - stiffness[m] * X[0, m] + g[m]
+                for m in range(n):
+                    kq[stage, m] = X[1, m]
+                    kv[stage, m] = damping[m] * X[1, m] - stiffness[m] * X[0, m] + g[m]
         for m in range(n):
             q[m] += dt / 6.0 * (kq[0, m] + 2.0 * kq[1, m] + 2.0 * kq[2, m] + kq[3, m])
             qd[m] += dt / 6.0 * (kv[0, m] + 2.0 * kv[1, m] + 2.0 * kv[2, m] + kv[3, m])
@@ -465,6 +526,24 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
             if status != STABLE_RUN:
                 return status, step + 1
     return STABLE_RUN, n_steps
+
+
+@njit(cache=True, error_model="numpy")
+def _contact_rows(Crel):
+    """Crel's 3 n_c rows (one or two contact points) as a (6, n) copy, zero-padded for one.
+
+    ``integrate`` sums over the six rows with six scalar forces in one pass over the modes,
+    and the relative motion's six rows in the same pass that forms a stage's state (one
+    pass each instead of one per row: LLVM vectorises both; the rows-outer loop it did
+    not). More than two contact points is an error.
+    """
+    if Crel.shape[0] > 6:
+        raise ValueError("integrate: at most two contact points")
+    rows = np.zeros((6, Crel.shape[1]))
+    for r in range(Crel.shape[0]):
+        for m in range(Crel.shape[1]):
+            rows[r, m] = Crel[r, m]
+    return rows
 
 
 @njit(cache=True, error_model="numpy")
