@@ -380,7 +380,10 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
             e3 = 0.0
             e4 = 0.0
             e5 = 0.0
-            if stage == 1 and any_transient:   # and the step's end from the first slopes
+            # the pass written twice, with and without the step's end (extrapolated from
+            # the first slopes, for the transient laws): one loop with the test inside it
+            # cost a Polach step 5 % (LLVM did not unswitch it)
+            if stage == 1 and any_transient:
                 half_dt2 = 0.5 * dt * dt
                 for m in range(n):
                     x0 = q[m] + h * kq[0, m]
