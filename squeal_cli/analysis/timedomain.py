@@ -377,7 +377,8 @@ def simulate(point: PointModel, case, duration: float | None = None,
     full_rate = tuple(td.full_rate_channels)
     every = 1 if full_rate else td.decimation     # full rate: decimate afterwards, identically
     n_out = n_steps // every + 1
-    traces = np.full((n_out, layout.trace_width(nc, n_w)), np.nan)   # + wheel modal velocities
+    traces = np.empty((n_out, layout.trace_width(nc, n_w)))   # + wheel modal velocities
+    traces[:, 0] = np.nan              # the kernel fills rows 0, 1, ... with their times
     if cea is None and td.stop == "settled" and case.analysis.cea.enabled:
         cea = complex_eigenvalue_analysis(point, cf.cea_law, case.analysis.cea.max_freq_hz,
                                           cf.n_strips, cf.traction_bound, cf.exact_grid)
@@ -400,7 +401,7 @@ def simulate(point: PointModel, case, duration: float | None = None,
     wall = time.perf_counter() - start
     if status == kernel.EXACT_PATCH_OUTGREW:
         raise ValueError(_outgrown(cf.exact_capacity, cf.exact_grid, steps * td.dt_s))
-    kept = traces[~np.isnan(traces[:, 0])]
+    kept = traces[:np.count_nonzero(~np.isnan(traces[:, 0]))]     # the rows written
     channels = _channels(kept, nc)
     full = {}
     if full_rate:

@@ -35,6 +35,7 @@ from squeal_cli.contact.kalker import CreepCoefficients, creep_coefficients
 from squeal_cli.kernels.fastsim import (VECTOR_BLOCK, fastsim_forces,
                                         fastsim_transient_forces, fastsim_transient_settle,
                                         transient_memory_size)
+from squeal_cli.kernels.friction import FALLING_LOCAL
 from squeal_cli.kernels.polach import polach_forces
 
 CreepLaw = Literal["fastsim", "fastsim-transient", "polach"]
@@ -224,7 +225,9 @@ class TransientFastsim:
         """Roll the patch ``rolled_lengths`` patch lengths 2a in steps of dt [s] at constant
         creepages (as repeated :meth:`step`, in one compiled loop) and return the mean
         forces (F1, F2) [N] over the last lattice shift, so that the ripple at V0 / spacing
-        averages out: the steady forces of a settled memory."""
+        averages out: the steady forces of a settled memory. The slip rates are rolled
+        only for the local friction law, the one that reads them (tractions and forces
+        are the same either way)."""
         c = self._checked(patch, dt)
         steps = int(np.ceil(rolled_lengths * 2.0 * patch.a / (self.V0 * dt)))
         period = max(1, int(np.ceil(self.spacing / (self.V0 * dt))))
@@ -232,7 +235,7 @@ class TransientFastsim:
             patch.a, patch.b, patch.F3, patch.G, c.C11, c.C22, c.C23, xi, eta, phi,
             self.friction.code, self.friction.curve, self.V0,
             self.grid.yn, self.grid.bound == "parabolic", self.spacing, dt, steps, period,
-            self.traction, self.slip, self.memory)
+            self.traction, self.slip, self.memory, self.friction.code == FALLING_LOCAL)
         return float(F1), float(F2)
 
     def _checked(self, patch: ContactPatch, dt: float) -> CreepCoefficients:

@@ -227,15 +227,17 @@ def fastsim_transient_forces(a, b, F3, G, C11, C22, C23, xi, eta, phi, friction_
 @njit(cache=True)
 def fastsim_transient_settle(a, b, F3, G, C11, C22, C23, xi, eta, phi, friction_kind, curve,
                              V0, yn, parabolic, spacing, dt, steps, period,
-                             traction, slip, memory):
+                             traction, slip, memory, slip_rates=True):
     """Roll the patch ``steps`` steps of dt [s] at constant inputs (arguments as
-    ``fastsim_transient_forces``) and return the mean creep forces (F1, F2) over the last
-    ``period`` steps (with fewer steps than that, the missing ones count as zero)."""
+    ``fastsim_transient_forces``; slip_rates as ``fastsim_transient_midpoint``) and return
+    the mean creep forces (F1, F2) over the last ``period`` steps (with fewer steps than
+    that, the missing ones count as zero)."""
     history = np.zeros((period, 2))
     for k in range(steps):
-        F1, F2, _ = fastsim_transient_forces(a, b, F3, G, C11, C22, C23, xi, eta, phi,
-                                             friction_kind, curve, V0, yn, parabolic,
-                                             spacing, dt, traction, slip, memory)
+        F1, F2, _ = fastsim_transient_midpoint(a, b, F3, xi, eta, a, b, F3, xi, eta, G, C11,
+                                               C22, C23, phi, friction_kind, curve, V0, yn,
+                                               parabolic, spacing, dt, traction, slip, memory,
+                                               slip_rates)
         history[k % period, 0] = F1
         history[k % period, 1] = F2
     return history[:, 0].sum() / period, history[:, 1].sum() / period
