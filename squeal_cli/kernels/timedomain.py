@@ -483,7 +483,7 @@ def integrate(omega, zeta, Crel, Cw_out, Cr_out, contact, law, friction, grid, t
                 aux[i, AUX_DELTA] = delta
                 aux[i, AUX_F1] = F1
                 aux[i, AUX_F2] = F2
-            # generalised forces Crel^T (f + perturbation), rows outer (same sums per mode)
+            # the slopes, the generalised forces Crel^T (f + perturbation) from six scalars
             for r in range(3 * nc):
                 fp[r] = f[r]
                 if r == p_row and p_length > 0.0 and p_start <= ts <= p_start + p_length:
