@@ -702,20 +702,44 @@ def integrate_exact_modal(Phi, G0, G1, Crel, Cw_out, Cr_out, contact, law, frict
     watching, every, state, windows, blocks = _watching(stop)
     out = 0
     no_contact = 0
+    fp = np.zeros(6)                       # as in ``integrate``: six rows, six scalars
+    rows = _contact_rows(Crel)
+    c0 = rows[0]
+    c1 = rows[1]
+    c2 = rows[2]
+    c3 = rows[3]
+    c4 = rows[4]
+    c5 = rows[5]
     for step in range(n_steps):
         t = step * dt
         for phase in range(2):             # 0: at (q, q'); 1: predicted (memory advanced)
             s = 2 * phase
             tp = t + dt if phase == 1 else t
+            s0 = 0.0
+            s1 = 0.0
+            s2 = 0.0
+            s3 = 0.0
+            s4 = 0.0
+            s5 = 0.0
+            for m in range(n):
+                x0 = X[s, m]
+                x1 = X[s + 1, m]
+                s0 += c0[m] * x1
+                s1 += c1[m] * x1
+                s2 += c2[m] * x0
+                s3 += c3[m] * x1
+                s4 += c4[m] * x1
+                s5 += c5[m] * x0
             for i in range(nc):
                 r = 3 * i
-                u3 = 0.0
-                v1 = 0.0
-                v2 = 0.0
-                for m in range(n):
-                    u3 += Crel[r + 2, m] * X[s, m]
-                    v1 += Crel[r, m] * X[s + 1, m]
-                    v2 += Crel[r + 1, m] * X[s + 1, m]
+                if i == 0:
+                    v1 = s0
+                    v2 = s1
+                    u3 = s2
+                else:
+                    v1 = s3
+                    v2 = s4
+                    u3 = s5
                 V0 = contact[i, COL_V0]
                 xi = contact[i, COL_XI0] + v1 / V0
                 eta = contact[i, COL_ETA0] + v2 / V0
@@ -760,14 +784,19 @@ def integrate_exact_modal(Phi, G0, G1, Crel, Cw_out, Cr_out, contact, law, frict
                     aux[i, AUX_DELTA] = delta
                     aux[i, AUX_F1] = F1
                     aux[i, AUX_F2] = F2
-            for m in range(n):
-                g[phase, m] = 0.0
             for r in range(3 * nc):
-                fr = f[phase, r]
+                fp[r] = f[phase, r]
                 if r == p_row and p_length > 0.0 and p_start <= tp <= p_start + p_length:
-                    fr += _perturbation_level(perturb, tp)
-                for m in range(n):
-                    g[phase, m] += Crel[r, m] * fr
+                    fp[r] += _perturbation_level(perturb, tp)
+            f0 = fp[0]
+            f1 = fp[1]
+            f2 = fp[2]
+            f3 = fp[3]
+            f4 = fp[4]
+            f5 = fp[5]
+            for m in range(n):
+                g[phase, m] = (c0[m] * f0 + c1[m] * f1 + c2[m] * f2 + c3[m] * f3 + c4[m] * f4
+                               + c5[m] * f5)
             if absorber is not None:
                 absorber_forces(X[s], X[s + 1], absorber_shape, absorber, g[phase])
             if phase == 0:                 # predictor: the forces held over the step
