@@ -239,6 +239,20 @@ def test_the_exact_transient_warmup_compiles_what_its_points_run():
     assert result.stdout.strip().splitlines()[-1] == "{}", result.stdout
 
 
+@pytest.mark.parametrize("seconds, say, told", [(0.3, True, True), (0.0, True, False),
+                                                (0.3, False, False)])
+def test_a_slow_warmup_says_the_kernels_are_compiling(monkeypatch, capsys, seconds, say, told):
+    """A first sweep compiles for about a minute before its progress bar appears: the
+    runner says so when the warm-up outlasts its delay, and is silent when it is quick (a
+    cache load) or quiet."""
+    import time as time_
+    from squeal_cli.sweep import runner
+    monkeypatch.setattr(runner, "warmup", lambda: time_.sleep(seconds) or seconds)
+    assert runner.warmup_saying_so(say, after_s=0.1) == seconds
+    time_.sleep(0.15)                                 # a late notice would show here
+    assert (runner.COMPILING_NOTICE in capsys.readouterr().err) == told
+
+
 def test_a_second_sweep_on_the_same_output_is_refused(tmp_path):
     from squeal_cli.sweep.runner import SweepLock
     out = tmp_path / "locked.h5"
