@@ -247,8 +247,11 @@ def test_a_slow_warmup_says_the_kernels_are_compiling(monkeypatch, capsys, secon
     cache load) or quiet."""
     import time as time_
     from squeal_cli.sweep import runner
+    calls = []
     monkeypatch.setattr(runner, "warmup", lambda: time_.sleep(seconds) or seconds)
-    assert runner.warmup_saying_so(say, after_s=0.1) == seconds
+    monkeypatch.setattr(runner, "warm_exact_transient", lambda *args: calls.append(args))
+    runner.warmup_saying_so(say, "loaded", ["point"], after_s=0.1)
+    assert calls == [("loaded", ["point"])]           # the exact variant under the same notice
     time_.sleep(0.15)                                 # a late notice would show here
     assert (runner.COMPILING_NOTICE in capsys.readouterr().err) == told
 

@@ -106,8 +106,9 @@ def test_transient_kernel_matches_the_numpy_twin(case_file, index):
 
 def test_the_kernel_refuses_more_than_two_contact_points():
     from squeal_cli.kernels.timedomain import _contact_rows
-    assert _contact_rows(np.ones((6, 4))).shape == (6, 4)
-    np.testing.assert_array_equal(_contact_rows(np.ones((3, 4)))[3:], 0.0)
+    Crel = np.arange(24.0).reshape(6, 4)
+    np.testing.assert_array_equal(_contact_rows(Crel), Crel)
+    np.testing.assert_array_equal(_contact_rows(Crel[:3]), np.vstack([Crel[:3], np.zeros((3, 4))]))
     with pytest.raises(ValueError, match="at most two contact points"):
         _contact_rows(np.ones((9, 4)))
 

@@ -401,7 +401,8 @@ def simulate(point: PointModel, case, duration: float | None = None,
     wall = time.perf_counter() - start
     if status == kernel.EXACT_PATCH_OUTGREW:
         raise ValueError(_outgrown(cf.exact_capacity, cf.exact_grid, steps * td.dt_s))
-    kept = traces[:np.count_nonzero(~np.isnan(traces[:, 0]))]     # the rows written
+    written = int(np.count_nonzero(~np.isnan(traces[:, 0])))      # rows 0 .. written - 1
+    kept = traces[:written] if 2 * written > n_out else traces[:written].copy()  # not all rows
     channels = _channels(kept, nc)
     full = {}
     if full_rate:

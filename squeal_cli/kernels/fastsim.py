@@ -430,8 +430,9 @@ def fastsim_transient_midpoint(a, b, F3, xi, eta, a_m, b_m, F3_m, xi_m, eta_m, G
     the memory's increment over the step is then the midpoint rule, second order in dt,
     and the bound is applied where the step ends. A mid-step patch without contact takes
     the end's. slip_rates: False leaves ``slip`` unwritten where the patch has one mu
-    (Polach's law or mu0; nothing reads it there: the time-domain kernels pass False); the
-    local law always keeps it (its memory). Other arguments as ``fastsim_transient_forces``.
+    (Polach's law or mu0; nothing reads it there: the time-domain kernels pass False, and
+    so does the roll-in, ``fastsim_transient_settle``, for those laws); the local law
+    always keeps it (its memory). Other arguments as ``fastsim_transient_forces``.
     """
     align_stack()                              # its spills aligned (kernels.stack)
     ny, n = slip.shape

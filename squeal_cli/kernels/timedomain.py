@@ -538,10 +538,10 @@ def _contact_rows(Crel):
     ``integrate`` sums over the six rows with six scalar forces in one pass over the modes,
     and the relative motion's six rows in the same pass that forms a stage's state (one
     pass each instead of one per row: LLVM vectorises both; the rows-outer loop it did
-    not). More than two contact points is an error.
+    not); ``integrate_exact_modal`` likewise. More than two contact points is an error.
     """
     if Crel.shape[0] > 6:
-        raise ValueError("integrate: at most two contact points")
+        raise ValueError("time-domain kernels: at most two contact points")
     rows = np.zeros((6, Crel.shape[1]))
     for r in range(Crel.shape[0]):
         for m in range(Crel.shape[1]):

@@ -430,21 +430,23 @@ def warmup() -> float:
 
 
 COMPILING_NOTICE = ("compiling the Numba kernels: once after an install or a change of the "
-                    "code, about a minute; later runs load them from their cache")
+                    "code, a minute or more; later runs load them from their cache")
 
 
-def warmup_saying_so(say: bool, after_s: float = 2.0) -> float:
-    """``warmup`` [s], with ``COMPILING_NOTICE`` on stderr if it has not finished after
-    ``after_s`` (loading the cache takes well under a second, compiling about a minute, and
-    until the progress bar appears a first sweep would otherwise look stuck). say: False
-    keeps it quiet."""
+def warmup_saying_so(say: bool, loaded=None, points=(), after_s: float = 2.0) -> float:
+    """``warmup`` and ``warm_exact_transient(loaded, points)`` [s], with
+    ``COMPILING_NOTICE`` on stderr if they have not finished after ``after_s`` (loading the
+    cache takes well under a second, compiling about a minute, and until the progress bar
+    appears a first sweep would otherwise look stuck). say: False keeps it quiet."""
     timer = threading.Timer(after_s, lambda: print(COMPILING_NOTICE, file=sys.stderr,
                                                    flush=True))
     timer.daemon = True
     if say:
         timer.start()
     try:
-        return warmup()
+        seconds = warmup()
+        warm_exact_transient(loaded, points)
+        return seconds
     finally:
         timer.cancel()
 
@@ -714,8 +716,8 @@ def run_sweep(plan, output: Path, jobs: int, rerun_failed: bool = False, force: 
                     yield delayed(_work)(plan.loaded, chunk, str(directory), run,
                                          point_timeout_s, os.getpid())
             try:
-                warmup_saying_so(progress)   # compile once here: the workers load the cache
-                warm_exact_transient(plan.loaded, todo)
+                # compile once here: the workers load the cache
+                warmup_saying_so(progress, plan.loaded, todo)
                 _prepare_data(plan.loaded, todo)
                 bar = tqdm(total=len(todo), unit="point", disable=not progress,
                            dynamic_ncols=True)
