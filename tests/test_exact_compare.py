@@ -117,3 +117,36 @@ def test_transient_fastsim_overshoots_exact_dynamics_before_saturation():
     c = compare_harmonic(TREAD, 0.0, 0.002, -0.07, FALLING, V0, 1600.0, "eta", n_exact=32)
     assert 0.6 < c.amplitude_error < 1.0
     assert c.steady_error < 0.02
+
+
+@pytest.mark.parametrize("eta, frequency", [
+    pytest.param(0.002, 1600.0, marks=pytest.mark.slow), (0.005, 535.0),
+    pytest.param(0.01, 200.0, marks=pytest.mark.slow)])
+def test_the_lagged_flexibility_prototype_follows_exact_theory_for_a_creepage_input(
+        eta, frequency):
+    """scripts/lagged_flexibility.py (the parabolic bound, the creepage's fast part through
+    the elastic shift stiffness): within issue 16's 10 % and 10 degrees of exact transient
+    theory (32^2) for a lateral creepage oscillation in partial slip and at saturation,
+    where transient FASTSIM on the elliptic bound is 44-263 % off (docs/dynamics.md)."""
+    import sys
+    from pathlib import Path
+
+    import numpy as np
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    from bench import PATCH, V0
+    from lagged_flexibility import LaggedFlexibility
+
+    from squeal_cli.contact.compare import harmonic_response
+    from squeal_cli.contact.exact import TransientExact
+    from squeal_cli.contact.tangential import FastsimGrid
+    friction = FrictionLaw("falling", 0.45, 0.4, 0.6)
+    run = dict(patch=PATCH, xi=0.0, eta=eta, phi=-0.07, V0=V0, dt=5e-6, frequency=frequency,
+               signal="eta", amplitude=0.05 * eta)
+    fast = harmonic_response(LaggedFlexibility(FastsimGrid(25, 25, "parabolic"), friction, V0,
+                                               PATCH.a, capacity=1.3), "lagged", **run)
+    exact = harmonic_response(TransientExact(friction, V0, PATCH.a, PATCH.b, n=32,
+                                             capacity=1.1), "exact-transient", **run)
+    ratio = fast.transfer / exact.transfer
+    assert abs(abs(ratio) - 1.0) < 0.10
+    assert abs(math.degrees(np.angle(ratio))) < 10.0
