@@ -18,7 +18,10 @@ bound (parabolic by default: with the elliptic one FASTSIM saturates too slowly,
 dynamics.md) and the slip are FASTSIM's; the friction coefficient and the bound take the
 creepage itself. One lattice and two lag states per contact: transient FASTSIM's cost.
 
-Not in the time-domain kernels: a prototype, printed as the error map of
+Not in the time-domain kernels: wired in for a trial, its limit cycles came out 5-8 dB
+above exact transient theory's at deep-sliding points of the paper's cases (docs/
+dynamics.md), so a small-signal match is not enough and the law was not kept. A
+prototype, printed as the error map of
 ``scripts/bench.py dynamics`` (the paper's tread, V0 10 km/h, spin -0.07 1/m, xi 0, the
 first harmonic of F2 under a 5 % lateral creepage or load oscillation, exact transient
 theory on 32^2 as the reference). The normal load enters only through the patch (the lag
