@@ -127,7 +127,8 @@ def test_the_lagged_flexibility_prototype_follows_exact_theory_for_a_creepage_in
     """scripts/lagged_flexibility.py (the parabolic bound, the creepage's fast part through
     the elastic shift stiffness): within issue 16's 10 % and 10 degrees of exact transient
     theory (32^2) for a lateral creepage oscillation in partial slip and at saturation,
-    where transient FASTSIM on the elliptic bound is 44-263 % off (docs/dynamics.md)."""
+    where transient FASTSIM on the elliptic bound is 44-263 % off (docs/dynamics.md; its
+    limit cycles in the time domain are not right: not a law of the product)."""
     import sys
     from pathlib import Path
 
