@@ -105,6 +105,36 @@ def test_the_time_domain_grows_at_the_transient_cea_s_rates_near_saturation():
         assert growth == pytest.approx(rates[round(f0, -2)], rel=0.15)
 
 
+
+def test_the_fastsim_transient_patch_grows_the_3_9_khz_mode_as_its_time_domain_does():
+    """Transient FASTSIM's response is read from a record of at least 10 ms
+    (``contact.compare.MIN_RECORD_S``): its lattice's shift (8.3 kHz here) mixes a 3.9 kHz
+    input to 4.4 kHz, which three periods of 3.9 kHz could not separate (the transient CEA
+    then called the 5-ND mode stable, -2.7 1/s). Case a point 10 at lateral creepage
+    0.005, the lattice 25 x 75 (the time domain's rate falls as the lattice is refined,
+    14.1, 13.1, 11.7 and 11.0 1/s on 20, 25, 40 and 75 elements: the lattice's time
+    variation, which a harmonic fit does not see): the transient-patch CEA's 3.9 kHz growth
+    rate within 10 % of the time domain's (measured 10.5 against 11.0 1/s; 3 periods
+    without the 10 ms: 6.8 1/s)."""
+    import squeal_cli.analysis.timedomain as td
+    sets = {**NEAR_SATURATION, "creep_force.n_elements": (75, "75"),
+            "creep_force.law": ("fastsim-transient", "fastsim-transient"),
+            "analysis.time_domain.stop": ("full", "full")}
+    point, model = _model("paper_case_a.yaml", 10, sets)
+    steady = complex_eigenvalue_analysis(model, "exact", exact_grid=16)
+    [rate] = [x.growth_rate for x in transient_eigenvalues(
+        model, steady, "fastsim-transient", 5e-6, modes=2, n_elements=75)
+        if round(x.freq_hz, -2) == 3900.0]
+    trace = td.simulate(model, point.case, duration=0.4)
+    t = trace.time
+    sos = butter(4, [0.93 * 3900.0, 1.07 * 3900.0], btype="band", fs=1.0 / (t[1] - t[0]),
+                 output="sos")
+    envelope = np.abs(hilbert(sosfiltfilt(sos, trace.radial)))
+    m = (t > 0.15) & (t < 0.35)
+    growth = np.polyfit(t[m], np.log(envelope[m]), 1)[0]
+    assert rate == pytest.approx(growth, rel=0.10)
+
+
 def test_cli_prints_the_transient_patch_eigenvalues_and_needs_one_point():
     runner = CliRunner()
     args = ["cea", str(CASES / "paper_case_a.yaml"), "--set", "contact.I.creepage_lat=0.005",

@@ -151,3 +151,42 @@ def test_the_lagged_flexibility_prototype_follows_exact_theory_for_a_creepage_in
     ratio = fast.transfer / exact.transfer
     assert abs(abs(ratio) - 1.0) < 0.10
     assert abs(math.degrees(np.angle(ratio))) < 10.0
+
+
+
+def test_the_corrected_prototype_has_exact_theory_s_small_signal_response():
+    """scripts/corrected_fastsim.py: transient FASTSIM plus exact theory's linear correction
+    identified from step responses at the steady state (32^2). Driven by sinusoids (an
+    experiment the identification did not see) in partial slip (eta 0.005, 1600 Hz; a 2 %
+    creepage and a 1 % load oscillation), its lateral force is within 3 % and 3 degrees of
+    exact transient theory's (measured 0.9 %, 0.8 deg and 0.2 %, 0.7 deg), where transient
+    FASTSIM is 15-65 % off; its steady force is exact theory's. (Its limit cycles are not
+    right: docs/dynamics.md; not a law of the product.)"""
+    import sys
+    from pathlib import Path
+
+    import numpy as np
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    from bench import PATCH, V0
+    from corrected_fastsim import CorrectedFastsim
+
+    from squeal_cli.contact.compare import harmonic_response
+    from squeal_cli.contact.exact import TransientExact
+    from squeal_cli.contact.tangential import FastsimGrid
+    friction = FrictionLaw("falling", 0.45, 0.4, 0.6)
+    law = CorrectedFastsim(FastsimGrid(25, 25), friction, V0, PATCH.a, PATCH.b, exact_grid=32)
+    exact = TransientExact(friction, V0, PATCH.a, PATCH.b, n=32, capacity=1.1)
+    steady = law.settle(PATCH, 0.0, 0.005, -0.07, 5e-6)
+    exact_steady = exact.settle(PATCH, 0.0, 0.005, -0.07, 5e-6)
+    assert steady == pytest.approx(exact_steady, abs=1e-6 * PATCH.F3)
+    kept, exact_kept = law.snapshot(), exact.snapshot()
+    for signal, amplitude in (("eta", 0.02 * 0.005), ("load", 0.01)):
+        law.restore(kept)
+        exact.restore(exact_kept)
+        run = dict(patch=PATCH, xi=0.0, eta=0.005, phi=-0.07, V0=V0, dt=5e-6,
+                   frequency=1600.0, signal=signal, amplitude=amplitude)
+        ratio = (harmonic_response(law, "corrected", steady=steady, **run).transfer
+                 / harmonic_response(exact, "exact-transient", steady=exact_steady, **run).transfer)
+        assert abs(abs(ratio) - 1.0) < 0.03
+        assert abs(math.degrees(np.angle(ratio))) < 3.0

@@ -21,9 +21,10 @@ this analysis' quasi-static limit. The harmonic response uses lambda's frequency
 imaginary axis (|Re lambda| << Im lambda for squeal modes).
 
 Cost: per contact and iteration, three driven runs of the transient law (about 2a/V0 to
-forget the start, rounded to whole periods, plus three periods at the time domain's dt):
-for exact transient theory on 12^2 about a second per contact, so this is an analysis of
-single points (``squeal cea --transient-patch``), not of sweeps.
+forget the start, rounded to whole periods, plus three periods and at least 10 ms,
+``contact.compare.MIN_RECORD_S``, at the time domain's dt): for exact transient theory on
+16^2 a few seconds per contact, so this is an analysis of single points (``squeal cea
+--transient-patch``), not of sweeps.
 """
 
 from __future__ import annotations

@@ -120,6 +120,15 @@ def compare_step(patch: ContactPatch, xi: float, eta: float, phi: float,
 
 
 HARMONIC_INPUTS = ("eta", "xi", "load")
+# The shortest record a harmonic fit takes, whatever the number of periods: transient
+# FASTSIM's lattice shifts by one element every spacing / V0 (8.3 kHz on the paper's tread at
+# 10 km/h), so that its response to an input at f carries, beside f, components at that
+# shift frequency minus f (4.4 kHz for 3.9 kHz); three periods of 3.9 kHz (0.77 ms) cannot
+# tell the two apart. On case a point 10 at lateral creepage 0.005 the transient CEA with
+# fastsim-transient found the 3.9 kHz mode stable (-2.7 1/s) from three periods, 10.6 1/s
+# from 30, and the time domain grows it at 11-14 1/s (docs/dynamics.md). Exact theory's grid
+# is fixed in the patch and has no such ripple (3 and 30 periods within 0.1 %).
+MIN_RECORD_S = 0.01
 
 
 @dataclass(frozen=True)
@@ -156,7 +165,8 @@ def harmonic_response(contact, law: str, patch: ContactPatch, xi: float, eta: fl
     the semi-axes as (F3(t) / F3)^(1/3) (Hertz, Eq. 18); each step of dt [s] takes a
     creepage at mid-step, the load at the step's end, and the force at its end. After the
     patch has forgotten the start (two patch lengths 2a rolled, rounded up to whole
-    periods), the force over ``periods`` periods is fitted with a constant and the sine and cosine at f (least squares).
+    periods), the force over ``periods`` periods, and at least MIN_RECORD_S (whole periods), is
+    fitted with a constant and the sine and cosine at f (least squares).
     ``steady``: the forces of a memory the caller has settled already (then no settling)."""
     if signal not in HARMONIC_INPUTS:
         raise ValueError(f"signal must be one of {HARMONIC_INPUTS}, not {signal!r}")
@@ -167,7 +177,7 @@ def harmonic_response(contact, law: str, patch: ContactPatch, xi: float, eta: fl
     per_period = 1.0 / (frequency * dt)
     forget = 4.0 * patch.a / V0
     lead = int(math.ceil(math.ceil(forget * frequency) * per_period))
-    record = int(math.ceil(periods * per_period))
+    record = int(math.ceil(max(periods, math.ceil(MIN_RECORD_S * frequency)) * per_period))
     omega = 2.0 * math.pi * frequency
     t_end = np.empty(record)
     force = np.empty((record, 2))
