@@ -171,6 +171,29 @@ def test_limit_cycles_converge_in_dt():
         assert abs(fine[level] - coarse[level]) < 0.5
 
 
+
+@pytest.mark.slow
+def test_near_saturation_the_parabolic_bound_s_limit_cycle_is_closer_to_exact_theory():
+    """Case a point 10 (mu0 0.3) at lateral creepage 0.005, near saturation, 1.5 s: the
+    axial limit-cycle level of transient FASTSIM with the parabolic traction bound within
+    2 dB of exact transient theory's (16^2; measured -0.9 dB), with the default elliptic
+    bound more than 4 dB above it (+5.3 dB; docs/dynamics.md, "Limit cycles near
+    saturation", against 32^2)."""
+    levels = {}
+    for name, sets in (("exact", ["creep_force.law=exact-transient", "creep_force.exact_grid=16"]),
+                       ("elliptic", []), ("parabolic", ["creep_force.traction_bound=parabolic"])):
+        args = ["simulate", str(CASES / "paper_case_a.yaml"), "--point", "10", "--json"]
+        for item in ["contact.I.creepage_lat=0.005", "analysis.time_domain.stop=full",
+                     "analysis.time_domain.duration_s=1.5", *sets]:
+            args += ["--set", item]
+        result = CliRunner().invoke(main, args)
+        assert result.exit_code == 0, result.output
+        out = json.loads(result.stdout)
+        assert out["status"] == "squeal"
+        levels[name] = out["axial_db"]
+    assert abs(levels["parabolic"] - levels["exact"]) < 2.0
+    assert levels["elliptic"] - levels["exact"] > 4.0
+
 @pytest.mark.slow
 def test_the_exact_modal_integrator_agrees_with_rk4():
     """The same run with the exact-modal integrator (the memory advanced after its
