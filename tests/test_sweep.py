@@ -295,25 +295,36 @@ def _cmdline(process) -> str:
         return ""
 
 
-def _interrupt(out, when):
+def _interrupt(out, when, attempts=3):
     """Start a sweep, send SIGINT to its process group (what Ctrl-C in a terminal does) at
-    ``when(stored point ids, workers)``, check it stopped cleanly and return the ids it kept."""
+    ``when(stored point ids, workers)``, check it stopped cleanly and return the ids it kept.
+    A sweep that finished before the signal reached it (exit 0: on a loaded machine the
+    moment can come as the last point is stored) proves nothing either way: its files are
+    removed and the attempt repeated, up to ``attempts`` times."""
+    import shutil
+
     import psutil
 
     from squeal_cli.sweep.records import read_point_files
     files = out.with_name(out.name + ".points")
-    proc = squeal("sweep", SMOKE, "-o", out, "-j", 2, "--quiet", wait=False)
-    deadline = time.monotonic() + 120
-    while True:
-        assert proc.poll() is None, proc.communicate()
-        assert time.monotonic() < deadline, "the moment never came"
-        family = psutil.Process(proc.pid).children(recursive=True)
-        workers = [p for p in family if "popen_loky_posix" in _cmdline(p)]
-        if when(list(read_point_files(files)), workers):
+    before = set(read_point_files(files)) if files.exists() else set()
+    for _ in range(attempts):
+        proc = squeal("sweep", SMOKE, "-o", out, "-j", 2, "--quiet", wait=False)
+        deadline = time.monotonic() + 120
+        while True:
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "the moment never came"
+            family = psutil.Process(proc.pid).children(recursive=True)
+            workers = [p for p in family if "popen_loky_posix" in _cmdline(p)]
+            if when(list(read_point_files(files)), workers):
+                break
+            time.sleep(0.01)
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=120)
+        if proc.returncode != 0 or before:
             break
-        time.sleep(0.01)
-    os.killpg(proc.pid, signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=120)
+        out.unlink(missing_ok=True)                 # finished first: start again
+        shutil.rmtree(files, ignore_errors=True)
     assert proc.returncode == 130, stderr
     assert "Traceback" not in stderr and "Aborted" not in stderr, stderr
     kept = set(read_point_files(files))
