@@ -105,7 +105,6 @@ def test_the_time_domain_grows_at_the_transient_cea_s_rates_near_saturation():
         assert growth == pytest.approx(rates[round(f0, -2)], rel=0.15)
 
 
-
 def test_the_fastsim_transient_patch_grows_the_3_9_khz_mode_as_its_time_domain_does():
     """Transient FASTSIM's response is read from a record of at least 10 ms
     (``contact.compare.MIN_RECORD_S``): its lattice's shift (8.3 kHz here) mixes a 3.9 kHz

@@ -153,7 +153,6 @@ def test_the_lagged_flexibility_prototype_follows_exact_theory_for_a_creepage_in
     assert abs(math.degrees(np.angle(ratio))) < 10.0
 
 
-
 def test_the_corrected_prototype_has_exact_theory_s_small_signal_response():
     """scripts/corrected_fastsim.py: transient FASTSIM plus exact theory's linear correction
     identified from step responses at the steady state (32^2). Driven by sinusoids (an

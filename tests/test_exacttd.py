@@ -171,7 +171,6 @@ def test_limit_cycles_converge_in_dt():
         assert abs(fine[level] - coarse[level]) < 0.5
 
 
-
 @pytest.mark.slow
 def test_near_saturation_the_parabolic_bound_s_limit_cycle_is_closer_to_exact_theory():
     """Case a point 10 (mu0 0.3) at lateral creepage 0.005, near saturation, 1.5 s: the
