@@ -20,12 +20,19 @@ from tests.conftest import REPO
 SMOKE = REPO / "configs" / "smoke.yaml"
 
 
+_EXEC_WITH_DEFAULT_SIGINT = ("import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); "
+                             "os.execv(sys.argv[1], sys.argv[1:])")
+
+
 def squeal(*args, env=None, wait=True):
     exe = Path(sys.executable).parent / "squeal"
     cmd = [str(exe), *map(str, args)]
     full_env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", **(env or {})}
-    if not wait:        # its own process group, like a job in a terminal: its workers too
-        return subprocess.Popen(cmd, cwd=REPO, env=full_env, stdout=subprocess.PIPE,
+    if not wait:        # its own process group, like a job in a terminal: its workers too;
+        # and SIGINT at its default, as a shell starts a job, whatever this process inherited
+        # (an ignored SIGINT survives exec, and Python then installs no handler)
+        return subprocess.Popen([sys.executable, "-c", _EXEC_WITH_DEFAULT_SIGINT, *cmd],
+                                cwd=REPO, env=full_env, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, text=True, start_new_session=True)
     return subprocess.run(cmd, cwd=REPO, env=full_env, capture_output=True, text=True)
 
@@ -295,37 +302,26 @@ def _cmdline(process) -> str:
         return ""
 
 
-def _interrupt(out, when, attempts=3):
+def _interrupt(out, when):
     """Start a sweep, send SIGINT to its process group (what Ctrl-C in a terminal does) at
-    ``when(stored point ids, workers)``, check it stopped cleanly and return the ids it kept.
-    A sweep that finished before the signal reached it (exit 0: on a loaded machine the
-    moment can come as the last point is stored) proves nothing either way: its files are
-    removed and the attempt repeated, up to ``attempts`` times."""
-    import shutil
-
+    ``when(stored point ids, workers)``, check it stopped cleanly and return the ids it kept."""
     import psutil
 
     from squeal_cli.sweep.records import read_point_files
     files = out.with_name(out.name + ".points")
-    before = set(read_point_files(files)) if files.exists() else set()
-    for _ in range(attempts):
-        proc = squeal("sweep", SMOKE, "-o", out, "-j", 2, "--quiet", wait=False)
-        deadline = time.monotonic() + 120
-        while True:
-            assert proc.poll() is None, proc.communicate()
-            assert time.monotonic() < deadline, "the moment never came"
-            family = psutil.Process(proc.pid).children(recursive=True)
-            workers = [p for p in family if "popen_loky_posix" in _cmdline(p)]
-            if when(list(read_point_files(files)), workers):
-                break
-            time.sleep(0.01)
-        os.killpg(proc.pid, signal.SIGINT)
-        stdout, stderr = proc.communicate(timeout=120)
-        if proc.returncode != 0 or before:
+    proc = squeal("sweep", SMOKE, "-o", out, "-j", 2, "--quiet", wait=False)
+    deadline = time.monotonic() + 120
+    while True:
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "the moment never came"
+        family = psutil.Process(proc.pid).children(recursive=True)
+        workers = [p for p in family if "popen_loky_posix" in _cmdline(p)]
+        if when(list(read_point_files(files)), workers):
             break
-        out.unlink(missing_ok=True)                 # finished first: start again
-        shutil.rmtree(files, ignore_errors=True)
-    assert proc.returncode == 130, stderr
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, (stderr, "SIGINT here:", signal.getsignal(signal.SIGINT))
     assert "Traceback" not in stderr and "Aborted" not in stderr, stderr
     kept = set(read_point_files(files))
     assert f"interrupted: {len(kept)} of 8 points are stored in {out}; run the same " \
@@ -343,10 +339,13 @@ def _interrupt(out, when, attempts=3):
 def test_ctrl_c_stops_cleanly_keeps_the_finished_points_and_resumes(smoke_run, tmp_path):
     reference, _ = smoke_run
     out = tmp_path / "interrupted.h5"
-    # while the workers start (importing: they must not print a KeyboardInterrupt each)
+    # while the workers start (importing: they must not print a KeyboardInterrupt each):
+    # 0.3 s after both exist, or at the first stored point if that comes sooner (on a fast
+    # host the smoke sweep can end within 0.3 s of its workers' start, and a Ctrl-C during
+    # the final write is ignored: exit 0, not the interruption this tests)
     seen = []
     _interrupt(out, lambda files, workers: len(workers) == 2 and (
-        seen.append(time.monotonic()) or time.monotonic() - seen[0] > 0.3))
+        seen.append(time.monotonic()) or time.monotonic() - seen[0] > 0.3 or len(files) > 0))
     # once some points are done and others running
     kept = _interrupt(out, lambda files, workers: len(files) > 0)
     assert 0 < len(kept) < 8
