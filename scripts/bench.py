@@ -888,8 +888,7 @@ def _quasi_static_errors(patch, exact_transfer):
     friction = FrictionLaw("falling", 0.45, 0.4, 0.6)
 
     def f2(law, eta, load):
-        scale = (load / patch.F3) ** (1 / 3)
-        p = ContactPatch(patch.a * scale, patch.b * scale, load, patch.G, patch.nu)
+        p = patch.at_load(load)
         grid = FastsimGrid(25, LINEARISATION_ELEMENTS) if law == "fastsim" else None
         return creep_forces(law, p, 0.0, eta, -0.07, friction, V0, grid).F2
     print("the CEA's steady slopes (no memory) against exact transient theory, falling "

@@ -64,12 +64,6 @@ PHASES = 8                # start phases of FASTSIM's lattice shift averaged
 TAPS_LENGTHS = 2.0        # the taps' span in rolling times 2a / V0
 
 
-def scaled(patch: ContactPatch, s: float) -> ContactPatch:
-    """The Hertz patch at load F3 (1 + s): semi-axes as the load^(1/3) (Eq. 18)."""
-    k = (1.0 + s) ** (1.0 / 3.0)
-    return ContactPatch(patch.a * k, patch.b * k, patch.F3 * (1.0 + s), patch.G, patch.nu)
-
-
 class CorrectedFastsim:
     """Transient FASTSIM plus exact theory's identified linear correction (module notes);
     ``settle`` identifies it at the steady state, ``step`` (a patch, creepages) and
@@ -106,7 +100,7 @@ class CorrectedFastsim:
                 law.restore(snapshot)
                 for _ in range(offset):
                     self._fastsim(steady, steady, dt)
-                p = scaled(patch, sign * eps) if j == 2 else patch
+                p = patch.at_load(patch.F3 * (1.0 + sign * eps)) if j == 2 else patch
                 x = xi + (sign * eps if j == 0 else 0.0)
                 y = eta + (sign * eps if j == 1 else 0.0)
                 for k in range(self.n_taps):

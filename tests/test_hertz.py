@@ -113,3 +113,15 @@ def test_curvatures_and_loss_of_contact():
         curvature_constants(0.34, -0.25, 0.3, 0.0)        # concave wheel tighter than rail
     assert normal_force(1e11, -1e-6) == 0.0 and normal_force(1e11, 0.0) == 0.0
     assert normal_force(1e11, 1e-5) == pytest.approx(1e11 * 1e-5 ** 1.5)
+
+
+def test_a_contact_patch_at_another_load_is_the_hertz_solution_there():
+    """ContactPatch.at_load (the time domain's and the comparisons' patch under a changed
+    load) against the Hertz geometry solved afresh at that load."""
+    from squeal_cli.contact.hertz import shear_modulus
+    from squeal_cli.contact.tangential import ContactPatch
+    geometry = HertzGeometry.from_radii(0.34, 1.08, 0.3, math.radians(2.5), E, NU)
+    low, high = geometry.at_load(10e3), geometry.at_load(31e3)
+    patch = ContactPatch(low.a, low.b, 10e3, shear_modulus(E, NU), NU).at_load(31e3)
+    assert (patch.a, patch.b, patch.F3) == pytest.approx((high.a, high.b, 31e3), rel=1e-9)
+    assert (patch.G, patch.nu) == (shear_modulus(E, NU), NU)

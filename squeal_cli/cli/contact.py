@@ -354,10 +354,8 @@ def _history(path, patch, friction, V0, n, as_json, result):
     history = []
     t = 0.0
     for dt, x, e, p, load in rows:
-        scale = (load / patch.F3) ** (1.0 / 3.0)
-        step_patch = ContactPatch(patch.a * scale, patch.b * scale, load, patch.G, patch.nu)
         try:
-            s = contact.step(step_patch, x, e, p, dt)
+            s = contact.step(patch.at_load(load), x, e, p, dt)
         except ExactNotConverged as exc:
             raise click.ClickException(f"{path}: step at t = {t + dt:g} s: {exc}") from None
         except ValueError as exc:

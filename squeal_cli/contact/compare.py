@@ -188,10 +188,7 @@ def harmonic_response(contact, law: str, patch: ContactPatch, xi: float, eta: fl
         # there), as the time-domain integrators pass them
         s = amplitude * math.sin(omega * (k + (1.0 if signal == "load" else 0.5)) * dt)
         if signal == "load":
-            scale = (1.0 + s) ** (1.0 / 3.0)
-            step_patch = ContactPatch(patch.a * scale, patch.b * scale, patch.F3 * (1.0 + s),
-                                      patch.G, patch.nu)
-            f = contact.step(step_patch, xi, eta, phi, dt)
+            f = contact.step(patch.at_load(patch.F3 * (1.0 + s)), xi, eta, phi, dt)
         else:
             f = contact.step(patch, xi + (s if signal == "xi" else 0.0),
                              eta + (s if signal == "eta" else 0.0), phi, dt)

@@ -67,6 +67,12 @@ class ContactPatch:
         patch is stepped thousands of times)."""
         return creep_coefficients(self.a / self.b, self.nu)
 
+    def at_load(self, load: float) -> "ContactPatch":
+        """The same bodies' Hertz patch at another normal load [N] > 0: the semi-axes scale
+        as (load / F3)^(1/3) (Eq. 18)."""
+        scale = (load / self.F3) ** (1.0 / 3.0)
+        return ContactPatch(self.a * scale, self.b * scale, load, self.G, self.nu)
+
 
 @dataclass(frozen=True)
 class FastsimGrid:
