@@ -75,7 +75,7 @@ class CorrectedFastsim:
         self.correct = correct          # False: transient FASTSIM alone (no identification)
         self.fast = TransientFastsim(grid, friction, V0, a_ref, capacity=capacity)
         self.exact = TransientExact(friction, V0, a_ref, b_ref, n=exact_grid,
-                                    capacity=exact_capacity, tol=exact_tol)
+                                    capacity=exact_capacity, tol=exact_tol) if correct else None
         self.grid, self.friction, self.V0 = grid, friction, V0
         self.identify_s = 0.0
 

@@ -340,9 +340,9 @@ def test_ctrl_c_stops_cleanly_keeps_the_finished_points_and_resumes(smoke_run, t
     reference, _ = smoke_run
     out = tmp_path / "interrupted.h5"
     # while the workers start (importing: they must not print a KeyboardInterrupt each):
-    # 0.3 s after both exist, or at the first stored point if that comes sooner (on a fast
-    # host the smoke sweep can end within 0.3 s of its workers' start, and a Ctrl-C during
-    # the final write is ignored: exit 0, not the interruption this tests)
+    # 0.3 s after both exist, or at the first stored point if that comes sooner, so that
+    # the signal lands while points still run (a Ctrl-C while the results file is written
+    # at the end is ignored by design)
     seen = []
     _interrupt(out, lambda files, workers: len(workers) == 2 and (
         seen.append(time.monotonic()) or time.monotonic() - seen[0] > 0.3 or len(files) > 0))
